@@ -1,0 +1,112 @@
+#!/usr/bin/env bash
+# Build the FMUs into dist/ and set up the Python environment in .venv.
+#
+#   ./build.sh          set up .venv (first time) and build dist/*.fmu
+#   ./build.sh test     the same, then run the whole test suite (what CI runs)
+#   ./build.sh demo     the same, then run the main job
+#
+# Environment: CC (default cc), EXTRA_CFLAGS (e.g. sanitizer flags, for a private build).
+set -euo pipefail
+cd "$(dirname "$0")"
+ROOT=$PWD
+VENV=$ROOT/.venv
+PY=$VENV/bin/python
+MODELS=(DrillString)
+
+setup_venv() {
+    if [ ! -x "$PY" ]; then
+        echo "== creating .venv"
+        python3 -m venv "$VENV"
+    fi
+    local stamp
+    stamp="$VENV/.installed-$(sha256sum pyproject.toml | cut -c1-16)"
+    if [ ! -f "$stamp" ]; then
+        echo "== installing the project and its pinned dependencies into .venv"
+        "$PY" -m pip install -q --upgrade pip
+        "$PY" -m pip install -q -e ".[test]"
+        rm -f "$VENV"/.installed-*
+        touch "$stamp"
+    fi
+}
+
+fmi_headers() {
+    "$PY" -c 'import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), "c-code"))'
+}
+
+# Source files of a model, as listed in its XML (flat names, found under fmu_src/).
+model_sources() {
+    "$PY" - "$1" <<'EOF'
+import sys, xml.etree.ElementTree as ET
+root = ET.parse(f"modelDescription/{sys.argv[1]}.xml").getroot()
+print(" ".join(f.get("name") for f in root.iter("File")))
+EOF
+}
+
+find_source() {
+    local f
+    for d in fmu_src/fmi2 fmu_src/core fmu_src/models; do
+        if [ -f "$d/$1" ]; then echo "$d/$1"; return; fi
+    done
+    echo "build.sh: $1 (listed in the XML) is not under fmu_src/" >&2
+    exit 1
+}
+
+build_model() {
+    local model=$1
+    local gen=build/gen stage=build/fmu/$model
+    local cc=${CC:-cc}
+    local headers
+    headers=$(fmi_headers)
+    rm -rf "$stage"
+    mkdir -p "$gen" "$stage/binaries/linux64" "$stage/sources" "$stage/resources" dist
+    "$PY" fmu_src/gen_vars.py "modelDescription/$model.xml" "$gen"
+    local srcs=()
+    for f in $(model_sources "$model"); do srcs+=("$(find_source "$f")"); done
+    # shellcheck disable=SC2086
+    $cc -std=c99 -O2 -Wall -Wextra -Werror -fPIC -fvisibility=hidden -shared ${EXTRA_CFLAGS:-} \
+        -I"$headers" -I"$gen" -Ifmu_src/fmi2 -Ifmu_src/core -Ifmu_src/models \
+        -o "$stage/binaries/linux64/$model.so" "${srcs[@]}" -lm
+    # only the FMI functions may be exported
+    local extra
+    extra=$(nm -D --defined-only "$stage/binaries/linux64/$model.so" | awk '{print $3}' |
+        grep -v '^fmi2' | grep -v '^_' || true)
+    if [ -n "$extra" ]; then
+        echo "build.sh: $model.so exports non-FMI symbols: $extra" >&2
+        exit 1
+    fi
+    cp "modelDescription/$model.xml" "$stage/modelDescription.xml"
+    # sources/: flat, everything an importer needs to compile the binary itself
+    cp "${srcs[@]}" "$stage/sources/"
+    cp fmu_src/fmi2/*.h fmu_src/core/*.h fmu_src/models/*.h "$gen/${model}_vars.h" "$stage/sources/"
+    cp fmu_src/resources/* "$stage/resources/"
+    rm -f "dist/$model.fmu"
+    (cd "$stage" && "$PY" -c '
+import sys, zipfile, os
+with zipfile.ZipFile(sys.argv[1], "w", zipfile.ZIP_DEFLATED) as z:
+    for d, _, files in sorted(os.walk(".")):
+        for f in sorted(files):
+            p = os.path.join(d, f)
+            z.write(p, os.path.relpath(p, "."))
+' "$ROOT/dist/$model.fmu")
+    echo "== built dist/$model.fmu"
+}
+
+setup_venv
+for m in "${MODELS[@]}"; do build_model "$m"; done
+
+case "${1:-}" in
+    "") ;;
+    test)
+        shift
+        "$PY" -m pytest "$@"
+        ;;
+    demo)
+        shift
+        mkdir -p out
+        "$PY" -m harness simulate --out out/demo "$@"
+        ;;
+    *)
+        echo "usage: ./build.sh [test|demo] [args...]" >&2
+        exit 2
+        ;;
+esac

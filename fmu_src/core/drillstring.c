@@ -1,0 +1,573 @@
+#include "drillstring.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#define PI 3.14159265358979323846
+#define GRAVITY 9.81
+
+typedef struct Interface {
+    int node;
+    double ZL, ZR;   /* impedances above and below */
+} Interface;
+
+struct DsString {
+    int n_nodes;             /* N+1, nodes 0..N */
+    int n_sec;
+    DsSectionGrid grid[DS_MAX_SECTIONS];
+    double dx_true[DS_MAX_SECTIONS]; /* true length per grid step L_i/N_i [m] */
+    Interface iface[DS_MAX_SECTIONS - 1];
+    double dt;
+    double mu_s, mu_k, omega_c, damp; /* damp = exp(-k_t*dt) */
+    double Z_top;
+    /* parity-split node storage: node i lives at [i & 1][i >> 1] */
+    double *a[2], *b[2];     /* alpha leaving the node downwards, beta leaving it upwards */
+    double *fric[2];         /* speed lost per step per unit friction factor [rad/s] */
+    double *md;              /* true measured depth per node [m] */
+    double *len_w;           /* string length each node stands for [m] */
+    /* dynamic scalars */
+    long step;               /* solver steps taken */
+    double tau_top, beta_top;
+    double iface_omega[DS_MAX_SECTIONS - 1];
+    void *block;
+};
+
+/* ---------------------------------------------------------------- validation */
+
+static const char *name_of(const DsStringConfig *cfg, int k, char *buf, size_t n)
+{
+    if (cfg->sec_name[k]) return cfg->sec_name[k];
+    snprintf(buf, n, "section[%d]", k + 1);
+    return buf;
+}
+
+static int bad_real(double x) { return !isfinite(x); }
+
+int ds_string_check(const DsStringConfig *cfg, const DsSurvey *survey, char *err, size_t errlen)
+{
+    char nb[32];
+    if (cfg->n_sections < 1 || cfg->n_sections > DS_MAX_SECTIONS) {
+        snprintf(err, errlen, "number of sections %d is outside [1, %d]", cfg->n_sections,
+                 DS_MAX_SECTIONS);
+        return -1;
+    }
+    double total = 0.0;
+    for (int k = 0; k < cfg->n_sections; k++) {
+        const DsSection *q = &cfg->sec[k];
+        const char *nm = name_of(cfg, k, nb, sizeof nb);
+        const double v[5] = {q->length, q->od, q->id, q->G, q->rho};
+        static const char *field[5] = {"length", "od", "id", "G", "rho"};
+        for (int j = 0; j < 5; j++) {
+            if (bad_real(v[j])) {
+                snprintf(err, errlen, "%s.%s = %g is not finite", nm, field[j], v[j]);
+                return -1;
+            }
+            if (j == 2 ? v[j] < 0.0 : v[j] <= 0.0) {
+                snprintf(err, errlen, "%s.%s = %g must be %s 0", nm, field[j], v[j],
+                         j == 2 ? ">=" : ">");
+                return -1;
+            }
+        }
+        if (q->id >= q->od) {
+            snprintf(err, errlen, "%s.id = %g m must be below %s.od = %g m", nm, q->id, nm, q->od);
+            return -1;
+        }
+        total += q->length;
+    }
+    const struct { const char *name; double v; double lo; } pos[] = {
+        {"mu_s", cfg->mu_s, 0.0}, {"mu_k", cfg->mu_k, 0.0}, {"omega_c", cfg->omega_c, 0.0},
+        {"k_t", cfg->k_t, 0.0}, {"mudDensity", cfg->mud_density, 0.0}};
+    for (size_t j = 0; j < sizeof pos / sizeof pos[0]; j++) {
+        if (bad_real(pos[j].v)) {
+            snprintf(err, errlen, "%s = %g is not finite", pos[j].name, pos[j].v);
+            return -1;
+        }
+        if (pos[j].v < pos[j].lo) {
+            snprintf(err, errlen, "%s = %g is below the minimum %g", pos[j].name, pos[j].v,
+                     pos[j].lo);
+            return -1;
+        }
+    }
+    if (!(cfg->omega_c > 0.0)) {
+        snprintf(err, errlen, "omega_c = %g rad/s must be > 0", cfg->omega_c);
+        return -1;
+    }
+    if (cfg->mu_k > cfg->mu_s) {
+        snprintf(err, errlen, "mu_k = %g must not exceed mu_s = %g", cfg->mu_k, cfg->mu_s);
+        return -1;
+    }
+    if (cfg->normal_force != DS_NF_GRAVITY && cfg->normal_force != DS_NF_SOFT_STRING) {
+        snprintf(err, errlen, "normalForceModel = %d is not 0 (gravity) or 1 (softString)",
+                 (int)cfg->normal_force);
+        return -1;
+    }
+    if (cfg->normal_force == DS_NF_SOFT_STRING) {
+        for (int k = 0; k < cfg->n_sections; k++) {
+            if (cfg->mud_density >= cfg->sec[k].rho) {
+                snprintf(err, errlen,
+                         "mudDensity = %g kg/m3 must be below %s.rho = %g kg/m3 (the string "
+                         "would float)",
+                         cfg->mud_density, name_of(cfg, k, nb, sizeof nb), cfg->sec[k].rho);
+                return -1;
+            }
+        }
+    }
+    if (!(cfg->sync_step > 0.0) || bad_real(cfg->sync_step)) {
+        snprintf(err, errlen, "synchronisation step %g s must be > 0", cfg->sync_step);
+        return -1;
+    }
+    if (cfg->n_cells < DS_MIN_NODES || cfg->n_cells > DS_MAX_NODES) {
+        snprintf(err, errlen, "nCells = %d is outside [%d, %d]", cfg->n_cells, DS_MIN_NODES,
+                 DS_MAX_NODES);
+        return -1;
+    }
+    if (survey) {
+        double last = survey->md[survey->n - 1];
+        if (last < total) {
+            snprintf(err, errlen,
+                     "surveyFile: the survey ends at MD %g m, above the bit at MD %g m; it must "
+                     "reach the bit",
+                     last, total);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* ---------------------------------------------------------------- construction */
+
+static double polar_moment(const DsSection *q)
+{
+    return PI / 32.0 * (pow(q->od, 4) - pow(q->id, 4));
+}
+
+static double area(const DsSection *q) { return PI / 4.0 * (q->od * q->od - q->id * q->id); }
+
+static double normal_force(const DsStringConfig *cfg, const DsSection *q, DsSurveyPoint p,
+                           double tension)
+{
+    if (cfg->normal_force == DS_NF_GRAVITY) return GRAVITY * q->rho * area(q) * sin(p.inc);
+    /* Johancsik soft string: tension pulls the pipe to the inside of the bend, buoyed weight
+     * to the low side. */
+    double w = GRAVITY * area(q) * (q->rho - cfg->mud_density);
+    double lateral = tension * p.dazi_ds_sin_inc;
+    double vertical = tension * p.dinc_ds - w * sin(p.inc);
+    return sqrt(lateral * lateral + vertical * vertical);
+}
+
+DsString *ds_string_create(const DsStringConfig *cfg, const DsSurvey *survey,
+                           const DsAllocator *al, char *err, size_t errlen)
+{
+    if (ds_string_check(cfg, survey, err, errlen) != 0) return NULL;
+    char nb[32];
+    const int ns = cfg->n_sections;
+    double travel = 0.0, c[DS_MAX_SECTIONS];
+    for (int k = 0; k < ns; k++) {
+        c[k] = sqrt(cfg->sec[k].G / cfg->sec[k].rho);
+        travel += cfg->sec[k].length / c[k];
+    }
+    /* An even number of solver steps per synchronisation step puts every synchronisation
+     * point on the top node's parity, so tau(t,0) is fresh there. */
+    double steps_f = cfg->n_cells * cfg->sync_step / travel;
+    long per_sync = 2 * (long)floor(steps_f / 2.0 + 0.5);
+    if (per_sync < 2) per_sync = 2;
+    if (per_sync > 1000000) {
+        snprintf(err, errlen,
+                 "nCells = %d gives more than 1e6 solver steps per %g s for this short string",
+                 cfg->n_cells, cfg->sync_step);
+        return NULL;
+    }
+    double dt = cfg->sync_step / (double)per_sync;
+    long n_total = 0;
+    int n_steps[DS_MAX_SECTIONS];
+    for (int k = 0; k < ns; k++) {
+        double steps = cfg->sec[k].length / (c[k] * dt);
+        n_steps[k] = (int)floor(steps + 0.5);
+        if (n_steps[k] < 1) {
+            snprintf(err, errlen,
+                     "%s.length = %g m is shorter than half a grid step (%g m at nCells = %d); "
+                     "raise nCells",
+                     name_of(cfg, k, nb, sizeof nb), cfg->sec[k].length, c[k] * dt / 2,
+                     cfg->n_cells);
+            return NULL;
+        }
+        n_total += n_steps[k];
+    }
+    if (n_total + 1 < DS_MIN_NODES || n_total + 1 > DS_MAX_NODES) {
+        snprintf(err, errlen, "nCells = %d gives %ld grid nodes, outside [%d, %d]", cfg->n_cells,
+                 n_total + 1, DS_MIN_NODES, DS_MAX_NODES);
+        return NULL;
+    }
+
+    DsString *s = al->calloc_fn(1, sizeof(DsString));
+    if (!s) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    const int nn = (int)n_total + 1;
+    const size_t half = (size_t)nn / 2 + 2;
+    /* 6 parity-split arrays + md + len_w */
+    s->block = al->calloc_fn(6 * half + 2 * (size_t)nn, sizeof(double));
+    if (!s->block) {
+        al->free_fn(s);
+        snprintf(err, errlen, "out of memory for %d grid nodes", nn);
+        return NULL;
+    }
+    double *p = s->block;
+    for (int q = 0; q < 2; q++) {
+        s->a[q] = p; p += half;
+        s->b[q] = p; p += half;
+        s->fric[q] = p; p += half;
+    }
+    s->md = p; p += nn;
+    s->len_w = p;
+
+    s->n_nodes = nn;
+    s->n_sec = ns;
+    s->dt = dt;
+    s->mu_s = cfg->mu_s;
+    s->mu_k = cfg->mu_k;
+    s->omega_c = cfg->omega_c;
+    s->damp = exp(-cfg->k_t * dt);
+
+    double md_top = 0.0;
+    int first = 0;
+    for (int k = 0; k < ns; k++) {
+        const DsSection *q = &cfg->sec[k];
+        DsSectionGrid *g = &s->grid[k];
+        g->first_node = first;
+        g->n_steps = n_steps[k];
+        g->c = c[k];
+        g->dx = c[k] * dt;
+        g->length_model = n_steps[k] * g->dx;
+        g->Z = polar_moment(q) * sqrt(q->G * q->rho);
+        s->dx_true[k] = q->length / n_steps[k];
+        for (int j = 0; j <= n_steps[k]; j++) s->md[first + j] = md_top + j * s->dx_true[k];
+        md_top += q->length;
+        first += n_steps[k];
+        if (k > 0) {
+            s->iface[k - 1].node = g->first_node;
+            s->iface[k - 1].ZL = s->grid[k - 1].Z;
+            s->iface[k - 1].ZR = g->Z;
+        }
+    }
+    s->md[nn - 1] = md_top; /* exact bit depth, free of summation rounding */
+    s->Z_top = s->grid[0].Z;
+
+    /* Normal force, from the bit up (the soft-string tension is zero at the bit, off bottom).
+     * A node stands for half a grid step on each side that lies in the string; an interface
+     * node for half a step of each of its two sections. Friction per node is weighted by the
+     * true length, so the total Coulomb torque is that of the true string although the waves
+     * see section lengths rounded to whole steps. The speed a node loses per step per unit
+     * friction factor is its Coulomb torque impulse over its inertia, dt*T/(rho*J*dx/2) =
+     * T/(Z/2) per half cell (rho*J*dx = Z*dt). The alpha arrays, still zero, collect that inertia. */
+    double tension = 0.0, cos_below = 1.0;
+    for (int k = ns - 1; k >= 0; k--) {
+        const DsSection *q = &cfg->sec[k];
+        const DsSectionGrid *g = &s->grid[k];
+        const double w = GRAVITY * area(q) * (q->rho - cfg->mud_density);
+        const double r_o = q->od / 2.0;
+        for (int j = g->n_steps; j >= 0; j--) {
+            const int i = g->first_node + j;
+            const DsSurveyPoint sp = ds_survey_eval(survey, s->md[i]);
+            const double cosi = cos(sp.inc);
+            if (j < g->n_steps) tension += w * s->dx_true[k] * 0.5 * (cosi + cos_below);
+            cos_below = cosi;
+            const double halves = (j > 0) + (j < g->n_steps);
+            const double fN = normal_force(cfg, q, sp, tension);
+            s->fric[i & 1][i >> 1] += halves * 0.5 * s->dx_true[k] * r_o * fN;
+            s->len_w[i] += halves * 0.5 * s->dx_true[k];
+            s->a[i & 1][i >> 1] += halves * 0.5 * g->Z;
+        }
+    }
+    for (int i = 0; i < nn; i++) {
+        s->fric[i & 1][i >> 1] /= s->a[i & 1][i >> 1];
+        s->a[i & 1][i >> 1] = 0.0;
+    }
+    return s;
+}
+
+void ds_string_free(DsString *s, const DsAllocator *al)
+{
+    if (!s) return;
+    if (s->block) al->free_fn(s->block);
+    al->free_fn(s);
+}
+
+/* ---------------------------------------------------------------- stepping */
+
+/* Damping, then the Coulomb inclusion: outside the band the kinetic force; inside, the force
+ * that stops the node this step, clipped to the static bound. Neither reverses the speed. */
+static inline double apply_source(double w, double fric, double mu_s, double mu_k,
+                                  double omega_c, double damp)
+{
+    w *= damp;
+    double aw = fabs(w);
+    double mu = aw > omega_c ? mu_k : mu_s;
+    double lim = mu * fric;
+    double dec = aw < lim ? aw : lim;
+    return w - copysign(dec, w);
+}
+
+void ds_string_step(DsString *s, double omega_top, const DsInjection *inj)
+{
+    static const DsInjection none = {0.0, 0.0, 0.0, 0.0};
+    if (!inj) inj = &none;
+    const long n = s->step + 1;
+    const int par = (int)(n & 1); /* nodes with i+n even have i of the same parity as n */
+    const int N = s->n_nodes - 1;
+    const double mu_s = s->mu_s, mu_k = s->mu_k, wc = s->omega_c, damp = s->damp;
+    const double ia = inj->alpha, ib = inj->beta;
+    double *restrict A = s->a[par];
+    double *restrict B = s->b[par];
+    const double *restrict F = s->fric[par];
+    const double *restrict Ao = s->a[par ^ 1];
+    const double *restrict Bo = s->b[par ^ 1];
+
+    /* interior nodes 1..N-1 of this parity (interfaces are overwritten below) */
+    if (par == 0) {
+        /* i = 2k reads alpha of 2k-1 = Ao[k-1] and beta of 2k+1 = Bo[k] */
+        const int k1 = (N - 1) / 2;
+        for (int k = 1; k <= k1; k++) {
+            double as = Ao[k - 1], bs = Bo[k];
+            double w = apply_source(0.5 * (as + bs), F[k], mu_s, mu_k, wc, damp);
+            double d = 0.5 * (as - bs);
+            A[k] = w + d + ia;
+            B[k] = w - d + ib;
+        }
+    } else {
+        /* i = 2k+1 reads alpha of 2k = Ao[k] and beta of 2k+2 = Bo[k+1] */
+        const int k1 = (N - 2) / 2;
+        for (int k = 0; k <= k1; k++) {
+            double as = Ao[k], bs = Bo[k + 1];
+            double w = apply_source(0.5 * (as + bs), F[k], mu_s, mu_k, wc, damp);
+            double d = 0.5 * (as - bs);
+            A[k] = w + d + ia;
+            B[k] = w - d + ib;
+        }
+    }
+
+    /* section interfaces: continuity of omega and tau */
+    for (int m = 0; m < s->n_sec - 1; m++) {
+        const Interface *f = &s->iface[m];
+        const int i = f->node;
+        if ((i & 1) != par) continue;
+        double aL = s->a[par ^ 1][(i - 1) >> 1];
+        double bR = s->b[par ^ 1][(i + 1) >> 1];
+        double zs = f->ZL + f->ZR;
+        double w = (f->ZL * aL + f->ZR * bR) / zs;
+        double tau = f->ZL * f->ZR * (aL - bR) / zs;
+        w = apply_source(w, F[i >> 1], mu_s, mu_k, wc, damp);
+        s->iface_omega[m] = w;
+        A[i >> 1] = w + tau / f->ZR + ia;              /* alpha below */
+        B[i >> 1] = w - tau / f->ZL + ib + inj->iface_beta; /* beta above */
+    }
+
+    /* bit, off bottom: tau(t,L) = 0 so beta = alpha */
+    if ((N & 1) == par) {
+        double w = apply_source(s->a[par ^ 1][(N - 1) >> 1], F[N >> 1], mu_s, mu_k, wc, damp);
+        A[N >> 1] = B[N >> 1] = w + ia;
+    }
+
+    /* top: the node moves with the top drive; alpha(t,0) = 2*omega_td - beta(t,0) */
+    if (par == 0) {
+        double w = apply_source(omega_top, F[0], mu_s, mu_k, wc, damp);
+        double beta0 = Bo[0] + (w - omega_top) + ib;
+        double alpha0 = 2.0 * omega_top - beta0 + inj->top_alpha;
+        A[0] = alpha0;
+        B[0] = beta0;
+        s->beta_top = beta0;
+        s->tau_top = 0.5 * s->Z_top * (alpha0 - beta0);
+    }
+    s->step = n;
+}
+
+void ds_string_set_friction(DsString *s, double mu_s, double mu_k)
+{
+    s->mu_s = mu_s;
+    s->mu_k = mu_k;
+}
+
+/* ---------------------------------------------------------------- queries */
+
+double ds_string_dt(const DsString *s) { return s->dt; }
+long ds_string_steps_taken(const DsString *s) { return s->step; }
+int ds_string_n_nodes(const DsString *s) { return s->n_nodes; }
+int ds_string_n_sections(const DsString *s) { return s->n_sec; }
+const DsSectionGrid *ds_string_section(const DsString *s, int k)
+{
+    return (k >= 0 && k < s->n_sec) ? &s->grid[k] : NULL;
+}
+double ds_string_tau_top(const DsString *s) { return s->tau_top; }
+double ds_string_beta_top(const DsString *s) { return s->beta_top; }
+double ds_string_node_md(const DsString *s, int i) { return s->md[i]; }
+
+static int iface_index(const DsString *s, int i)
+{
+    for (int m = 0; m < s->n_sec - 1; m++)
+        if (s->iface[m].node == i) return m;
+    return -1;
+}
+
+static double section_Z_of_node(const DsString *s, int i)
+{
+    for (int k = s->n_sec - 1; k >= 0; k--)
+        if (i >= s->grid[k].first_node) return s->grid[k].Z;
+    return s->grid[0].Z;
+}
+
+double ds_string_node_omega(const DsString *s, int i)
+{
+    int m = iface_index(s, i);
+    if (m >= 0) return s->iface_omega[m];
+    return 0.5 * (s->a[i & 1][i >> 1] + s->b[i & 1][i >> 1]);
+}
+
+double ds_string_node_tau(const DsString *s, int i)
+{
+    int m = iface_index(s, i);
+    if (m >= 0) return s->iface[m].ZL * (s->iface_omega[m] - s->b[i & 1][i >> 1]);
+    if (i == s->n_nodes - 1) return 0.0;
+    return 0.5 * section_Z_of_node(s, i) * (s->a[i & 1][i >> 1] - s->b[i & 1][i >> 1]);
+}
+
+int ds_string_node_at_md(const DsString *s, double md)
+{
+    int lo = 0, hi = s->n_nodes - 1;
+    if (md <= s->md[0]) return 0;
+    if (md >= s->md[hi]) return hi;
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (s->md[mid] <= md) lo = mid;
+        else hi = mid;
+    }
+    return (md - s->md[lo] <= s->md[hi] - md) ? lo : hi;
+}
+
+DsStringSummary ds_string_summary(const DsString *s)
+{
+    const int N = s->n_nodes - 1;
+    double wmin = INFINITY, stuck = 0.0, total = 0.0;
+    for (int k = 0; k < s->n_sec; k++) {
+        /* nodes of section k below its top node; interfaces keep their own omega */
+        const DsSectionGrid *g = &s->grid[k];
+        const int i0 = g->first_node + (k > 0 ? 1 : 0), i1 = g->first_node + g->n_steps;
+        for (int i = i0; i <= i1; i++) {
+            if (i == i1 && k < s->n_sec - 1) break;
+            double w = 0.5 * (s->a[i & 1][i >> 1] + s->b[i & 1][i >> 1]);
+            wmin = w < wmin ? w : wmin;
+            stuck += fabs(w) < s->omega_c ? s->len_w[i] : 0.0;
+            total += s->len_w[i];
+        }
+    }
+    for (int m = 0; m < s->n_sec - 1; m++) {
+        const int i = s->iface[m].node;
+        double w = s->iface_omega[m];
+        wmin = w < wmin ? w : wmin;
+        stuck += fabs(w) < s->omega_c ? s->len_w[i] : 0.0;
+        total += s->len_w[i];
+    }
+    DsStringSummary r;
+    r.omega_bit = s->a[N & 1][N >> 1];
+    r.min_omega = wmin;
+    r.stuck_fraction = total > 0.0 ? stuck / total : 0.0;
+    return r;
+}
+
+double ds_string_energy(const DsString *s)
+{
+    const int N = s->n_nodes - 1;
+    const int par = (int)(s->step & 1);
+    const double dt = s->dt;
+    double e = 0.0;
+    for (int k = 0; k < s->n_sec; k++) {
+        const DsSectionGrid *g = &s->grid[k];
+        const double Z = g->Z;
+        for (int j = 1; j < g->n_steps; j++) {
+            int i = g->first_node + j;
+            if ((i & 1) != par) continue;
+            double a = s->a[par][i >> 1], b = s->b[par][i >> 1];
+            e += 0.5 * Z * dt * (a * a + b * b);
+        }
+    }
+    if (par == 0) {
+        double a = s->a[0][0], b = s->b[0][0];
+        e += 0.25 * s->Z_top * dt * (a * a + b * b);
+    }
+    if ((N & 1) == par) {
+        double a = s->a[par][N >> 1];
+        e += 0.25 * s->grid[s->n_sec - 1].Z * dt * 2.0 * a * a;
+    }
+    for (int m = 0; m < s->n_sec - 1; m++) {
+        const Interface *f = &s->iface[m];
+        const int i = f->node;
+        if ((i & 1) != par) continue;
+        double aL = s->a[par ^ 1][(i - 1) >> 1], bR = s->b[par ^ 1][(i + 1) >> 1];
+        double aR = s->a[par][i >> 1], bL = s->b[par][i >> 1];
+        e += 0.25 * dt * (f->ZL * (aL * aL + bL * bL) + f->ZR * (aR * aR + bR * bR));
+    }
+    return e;
+}
+
+void ds_string_set_state(DsString *s, const double *omega, const double *tau)
+{
+    const int N = s->n_nodes - 1;
+    for (int i = 0; i <= N; i++) {
+        double Z = section_Z_of_node(s, i);
+        int m = iface_index(s, i);
+        if (m >= 0) {
+            s->iface_omega[m] = omega[i];
+            s->a[i & 1][i >> 1] = omega[i] + tau[i] / s->iface[m].ZR;
+            s->b[i & 1][i >> 1] = omega[i] - tau[i] / s->iface[m].ZL;
+        } else {
+            s->a[i & 1][i >> 1] = omega[i] + tau[i] / Z;
+            s->b[i & 1][i >> 1] = omega[i] - tau[i] / Z;
+        }
+    }
+    s->beta_top = s->b[0][0];
+    s->tau_top = tau[0];
+}
+
+/* ---------------------------------------------------------------- state */
+
+static size_t half_len(const DsString *s) { return (size_t)s->n_nodes / 2 + 2; }
+
+size_t ds_string_state_size(const DsString *s)
+{
+    return (4 * half_len(s) + 6 + (DS_MAX_SECTIONS - 1)) * sizeof(double);
+}
+
+void ds_string_state_save(const DsString *s, void *buf)
+{
+    const size_t h = half_len(s);
+    double *p = buf;
+    memcpy(p, s->a[0], h * sizeof(double)); p += h;
+    memcpy(p, s->a[1], h * sizeof(double)); p += h;
+    memcpy(p, s->b[0], h * sizeof(double)); p += h;
+    memcpy(p, s->b[1], h * sizeof(double)); p += h;
+    *p++ = (double)s->step;
+    *p++ = s->tau_top;
+    *p++ = s->beta_top;
+    *p++ = s->mu_s;
+    *p++ = s->mu_k;
+    *p++ = 0.0;
+    memcpy(p, s->iface_omega, sizeof s->iface_omega);
+}
+
+void ds_string_state_load(DsString *s, const void *buf)
+{
+    const size_t h = half_len(s);
+    const double *p = buf;
+    memcpy(s->a[0], p, h * sizeof(double)); p += h;
+    memcpy(s->a[1], p, h * sizeof(double)); p += h;
+    memcpy(s->b[0], p, h * sizeof(double)); p += h;
+    memcpy(s->b[1], p, h * sizeof(double)); p += h;
+    s->step = (long)*p++;
+    s->tau_top = *p++;
+    s->beta_top = *p++;
+    s->mu_s = *p++;
+    s->mu_k = *p++;
+    p++;
+    memcpy(s->iface_omega, p, sizeof s->iface_omega);
+}

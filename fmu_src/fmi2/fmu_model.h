@@ -1,0 +1,78 @@
+/* The contract between the shared FMI 2.0 co-simulation layer (fmi2_layer.c) and one model.
+ *
+ * The layer knows nothing of what a model computes: it owns the variable buffer described by
+ * a table (generated from the model's modelDescription XML by fmu_src/gen_vars.py), the FMI
+ * state machine, logging, start values and reset, and the mapping of communication steps onto
+ * the model's fixed solver step. A model supplies the callbacks below. */
+#ifndef FMU_MODEL_H
+#define FMU_MODEL_H
+
+#include <stddef.h>
+
+typedef enum { FMU_REAL, FMU_INTEGER, FMU_BOOLEAN, FMU_STRING } FmuVarType;
+
+typedef enum {
+    FMU_PARAMETER,
+    FMU_CALCULATED_PARAMETER,
+    FMU_INPUT,
+    FMU_OUTPUT,
+    FMU_LOCAL
+} FmuCausality;
+
+typedef struct FmuVar {
+    unsigned vr;
+    const char *name;
+    FmuVarType type;
+    FmuCausality causality;
+    size_t offset;        /* into the model's variable struct */
+    double start;         /* Real/Integer/Boolean start value */
+    double min, max;      /* bounds checked on every set (Real/Integer) */
+    const char *start_string;
+} FmuVar;
+
+typedef enum { FMU_LOG_OK = 0, FMU_LOG_WARNING = 1, FMU_LOG_ERROR = 3 } FmuLogStatus;
+
+/* What a model may use of its host: logging, memory, the resources folder. */
+typedef struct FmuEnv {
+    void (*log)(const struct FmuEnv *env, FmuLogStatus status, const char *category,
+                const char *fmt, ...)
+#if defined(__GNUC__)
+        __attribute__((format(printf, 4, 5)))
+#endif
+        ;
+    void *(*calloc_fn)(size_t nobj, size_t size);
+    void (*free_fn)(void *p);
+    const char *resource_dir; /* local path of the FMU's resources folder, or NULL */
+    void *host;               /* the layer's instance, opaque to the model */
+} FmuEnv;
+
+typedef struct FmuModel {
+    const char *name;
+    const char *guid;
+    const FmuVar *vars;
+    size_t n_vars;
+    size_t vars_size;       /* sizeof the model's variable struct */
+    size_t string_capacity; /* bytes of each String variable's buffer, with the NUL */
+    const char *const *log_categories; /* as declared in the XML */
+    size_t n_log_categories;
+
+    /* Build the model from the final parameters in vars (at fmi2ExitInitializationMode).
+     * Returns NULL after logging an error that names the variable and the limit. */
+    void *(*create)(void *vars, const FmuEnv *env);
+    void (*destroy)(void *model, const FmuEnv *env);
+    /* The fixed internal step [s]. */
+    double (*solver_step)(const void *model);
+    /* One solver step with the inputs in vars held. */
+    void (*step)(void *model, const void *vars);
+    /* Write outputs and calculated parameters into vars. */
+    void (*outputs)(const void *model, void *vars);
+    /* Flat, pointer-free copy of the dynamic state (FMU state save/restore). */
+    size_t (*state_size)(const void *model);
+    void (*state_save)(const void *model, void *buf);
+    void (*state_load)(void *model, const void *buf);
+} FmuModel;
+
+/* Each FMU links exactly one model file that defines this. */
+const FmuModel *fmu_model(void);
+
+#endif

@@ -1,0 +1,166 @@
+/* DrillString.fmu: maps the variables of modelDescription/DrillString.xml onto the solver
+ * core (string + top drive). No physics here, no FMI calls: the shared layer does the rest. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "DrillString_vars.h"
+#include "model_common.h"
+#include "rig.h"
+
+#define N_PROBES 3
+
+typedef struct Model {
+    DsAllocator al;
+    DsSurvey survey;
+    DsString *string;
+    DsRig rig;
+    int probe_node[N_PROBES];
+} Model;
+
+static void destroy(void *mp, const FmuEnv *env)
+{
+    Model *m = mp;
+    (void)env;
+    if (!m) return;
+    ds_string_free(m->string, &m->al);
+    ds_survey_free(&m->survey, &m->al);
+    m->al.free_fn(m);
+}
+
+static void *create(void *vp, const FmuEnv *env)
+{
+    DrillStringVars *v = vp;
+    char err[1200];
+    Model *m = env->calloc_fn(1, sizeof(Model));
+    if (!m) {
+        env->log(env, FMU_LOG_ERROR, "logStatusError", "out of memory");
+        return NULL;
+    }
+    m->al.calloc_fn = env->calloc_fn;
+    m->al.free_fn = env->free_fn;
+
+    DsStringConfig cfg;
+    const DsSection mids[6] = {
+        {v->midSection_1_length, v->midSection_1_od, v->midSection_1_id, v->midSection_1_G, v->midSection_1_rho},
+        {v->midSection_2_length, v->midSection_2_od, v->midSection_2_id, v->midSection_2_G, v->midSection_2_rho},
+        {v->midSection_3_length, v->midSection_3_od, v->midSection_3_id, v->midSection_3_G, v->midSection_3_rho},
+        {v->midSection_4_length, v->midSection_4_od, v->midSection_4_id, v->midSection_4_G, v->midSection_4_rho},
+        {v->midSection_5_length, v->midSection_5_od, v->midSection_5_id, v->midSection_5_G, v->midSection_5_rho},
+        {v->midSection_6_length, v->midSection_6_od, v->midSection_6_id, v->midSection_6_G, v->midSection_6_rho},
+    };
+    static const char *mid_names[6] = {"midSection[1]", "midSection[2]", "midSection[3]",
+                                       "midSection[4]", "midSection[5]", "midSection[6]"};
+    const DsSection pipe = {0.0, v->pipe_od, v->pipe_id, v->pipe_G, v->pipe_rho};
+    const DsSection bha = {v->bha_length, v->bha_od, v->bha_id, v->bha_G, v->bha_rho};
+    if (model_string_config(&cfg, v->bitDepth, &pipe, mids, mid_names, v->nMidSections, &bha,
+                            err, sizeof err) != 0)
+        goto fail;
+    cfg.mu_s = v->mu_s;
+    cfg.mu_k = v->mu_k;
+    cfg.omega_c = v->omega_c;
+    cfg.k_t = v->k_t;
+    cfg.normal_force = (DsNormalForceModel)v->normalForceModel;
+    cfg.mud_density = v->mudDensity;
+    cfg.n_cells = v->nCells;
+    cfg.sync_step = MODEL_SYNC_STEP;
+
+    if (model_load_survey(&m->survey, v->surveyFile, env, &m->al, err, sizeof err) != 0) goto fail;
+    m->string = ds_string_create(&cfg, &m->survey, &m->al, err, sizeof err);
+    if (!m->string) goto fail;
+    const DsTopDriveConfig td = {v->J_TD, v->kp, v->ki, v->setpointTimeConstant};
+    if (ds_rig_init(&m->rig, m->string, &td, (DsControlMode)v->controlMode, err, sizeof err) != 0)
+        goto fail;
+    const double fractions[N_PROBES] = {v->probe_1_fraction, v->probe_2_fraction,
+                                        v->probe_3_fraction};
+    for (int k = 0; k < N_PROBES; k++)
+        m->probe_node[k] = ds_string_node_at_md(m->string, fractions[k] * v->bitDepth);
+    model_log_grid(m->string, env);
+    return m;
+fail:
+    env->log(env, FMU_LOG_ERROR, "logStatusError", "%s", err);
+    destroy(m, env);
+    return NULL;
+}
+
+static double solver_step(const void *mp) { return ds_string_dt(((const Model *)mp)->string); }
+
+static void step(void *mp, const void *vp)
+{
+    Model *m = mp;
+    const DrillStringVars *v = vp;
+    ds_rig_step(&m->rig, v->omega_sp, v->tau_m_in);
+}
+
+static void outputs(const void *mp, void *vp)
+{
+    const Model *m = mp;
+    DrillStringVars *v = vp;
+    const DsString *s = m->string;
+    const DsStringSummary q = ds_string_summary(s);
+    v->omega_td = m->rig.td.omega;
+    v->tau_m = m->rig.tau_m;
+    v->tau_surface = ds_string_tau_top(s);
+    v->omega_bit = q.omega_bit;
+    v->stuck_fraction = q.stuck_fraction;
+    v->min_omega = q.min_omega;
+    v->energy = ds_string_energy(s) + 0.5 * m->rig.td.cfg.J * m->rig.td.omega * m->rig.td.omega;
+    double *const p_omega[N_PROBES] = {&v->probe_1_omega, &v->probe_2_omega, &v->probe_3_omega};
+    double *const p_tau[N_PROBES] = {&v->probe_1_tau, &v->probe_2_tau, &v->probe_3_tau};
+    double *const p_md[N_PROBES] = {&v->probe_1_md, &v->probe_2_md, &v->probe_3_md};
+    for (int k = 0; k < N_PROBES; k++) {
+        *p_omega[k] = ds_string_node_omega(s, m->probe_node[k]);
+        *p_tau[k] = ds_string_node_tau(s, m->probe_node[k]);
+        *p_md[k] = ds_string_node_md(s, m->probe_node[k]);
+    }
+    model_grid_facts(s, &v->solverStep, &v->nNodes, &v->stringLengthModel, &v->travelTime);
+}
+
+/* dynamic state: string invariants + top drive + last motor torque */
+static size_t state_size(const void *mp)
+{
+    return ds_string_state_size(((const Model *)mp)->string) + sizeof(DsTopDrive) + sizeof(double);
+}
+
+static void state_save(const void *mp, void *buf)
+{
+    const Model *m = mp;
+    unsigned char *p = buf;
+    ds_string_state_save(m->string, p);
+    p += ds_string_state_size(m->string);
+    memcpy(p, &m->rig.td, sizeof(DsTopDrive));
+    p += sizeof(DsTopDrive);
+    memcpy(p, &m->rig.tau_m, sizeof(double));
+}
+
+static void state_load(void *mp, const void *buf)
+{
+    Model *m = mp;
+    const unsigned char *p = buf;
+    ds_string_state_load(m->string, p);
+    p += ds_string_state_size(m->string);
+    memcpy(&m->rig.td, p, sizeof(DsTopDrive));
+    p += sizeof(DsTopDrive);
+    memcpy(&m->rig.tau_m, p, sizeof(double));
+}
+
+static const FmuModel MODEL = {
+    DRILLSTRING_MODEL_NAME,
+    DRILLSTRING_GUID,
+    DrillString_var_table,
+    sizeof DrillString_var_table / sizeof DrillString_var_table[0],
+    sizeof(DrillStringVars),
+    DRILLSTRING_STRING_CAPACITY,
+    DrillString_log_categories,
+    sizeof DrillString_log_categories / sizeof DrillString_log_categories[0],
+    create,
+    destroy,
+    solver_step,
+    step,
+    outputs,
+    state_size,
+    state_save,
+    state_load,
+};
+
+const FmuModel *fmu_model(void) { return &MODEL; }
