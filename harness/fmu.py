@@ -1,0 +1,256 @@
+"""Load an FMU once per process and run it many times (fmpy's efficient-loop pattern).
+
+An :class:`FmuRunner` extracts the FMU, reads its model description and instantiates it once;
+each :meth:`FmuRunner.run` resets the instance, applies start values, and steps it at a fixed
+communication step while recording outputs. Messages the FMU logs are captured, so a rejected
+parameter surfaces as an :class:`FmuError` that carries the FMU's own explanation.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+from fmpy.model_description import ModelDescription, ScalarVariable
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+DIST = REPO_ROOT / "dist"
+
+StartValue = float | int | str | bool
+
+
+def default_fmu(name: str = "DrillString") -> Path:
+    """Path of a built FMU in ``dist/`` (``./build.sh`` makes it)."""
+    path = DIST / f"{name}.fmu"
+    if not path.exists():
+        raise FileNotFoundError(f"{path} does not exist: run ./build.sh first")
+    return path
+
+
+class FmuError(RuntimeError):
+    """An FMI call failed; ``messages`` holds what the FMU logged for it."""
+
+    def __init__(self, call: str, messages: Sequence[str]):
+        self.call = call
+        self.messages = list(messages)
+        detail = "; ".join(self.messages) if self.messages else "no message logged"
+        super().__init__(f"{call} failed: {detail}")
+
+
+@dataclass
+class LogCapture:
+    """Collects the FMU's log messages (status >= warning are always kept)."""
+
+    messages: list[tuple[int, str, str]] = field(default_factory=list)
+    echo: bool = False
+
+    def __call__(self, component, instance_name, status, category, message) -> None:
+        text = message.decode("utf-8", "replace")
+        cat = category.decode("utf-8", "replace")
+        self.messages.append((int(status), cat, text))
+        if self.echo:
+            print(f"[{cat}] {text}")
+
+    def errors_since(self, mark: int) -> list[str]:
+        return [m for s, _, m in self.messages[mark:] if s >= 1]
+
+
+@dataclass
+class RunOutput:
+    """Outputs recorded at every communication point, starting at t = 0."""
+
+    time: np.ndarray
+    values: dict[str, np.ndarray]
+    calculated: dict[str, float]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.values[name]
+
+
+InputFunction = Callable[[float], Mapping[str, float]]
+
+
+class FmuRunner:
+    """One extracted FMU and one instance of it, reused for every run in this process."""
+
+    def __init__(self, fmu_path: str | os.PathLike, instance_name: str = "instance"):
+        self.fmu_path = Path(fmu_path)
+        self.unzipdir = extract(str(self.fmu_path))
+        self.md: ModelDescription = read_model_description(self.unzipdir)
+        self.variables: dict[str, ScalarVariable] = {v.name: v for v in self.md.modelVariables}
+        self.log = LogCapture()
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self.log)
+        libc = ctypes.CDLL(None)
+        libc.calloc.restype = ctypes.c_void_p
+        libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
+        libc.free.argtypes = [ctypes.c_void_p]
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(libc.calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(libc.free)
+        try:  # fmpy's C proxy formats the variadic log message for us
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(ctypes.byref(self._callbacks))
+        except Exception:  # pragma: no cover - proxy missing on exotic platforms
+            pass
+        self.fmu = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.unzipdir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+        )
+        self.fmu.instantiate(callbacks=self._callbacks)
+
+    @property
+    def guid(self) -> str:
+        return self.md.guid
+
+    def close(self) -> None:
+        """Free the instance and remove the extracted files."""
+        try:
+            self.fmu.terminate()
+        except Exception:
+            pass
+        try:
+            self.fmu.freeInstance()
+        except Exception:
+            pass
+        shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+    def _call(self, name: str, fn: Callable[..., object], *args) -> object:
+        mark = len(self.log.messages)
+        try:
+            return fn(*args)
+        except FMICallException:
+            raise FmuError(name, self.log.errors_since(mark)) from None
+
+    def vr(self, name: str) -> int:
+        try:
+            return self.variables[name].valueReference
+        except KeyError:
+            raise KeyError(f"{self.md.modelName} has no variable '{name}'") from None
+
+    def set_values(self, values: Mapping[str, StartValue]) -> None:
+        """Set variables by name; enumerations accept an item name or its integer."""
+        for name, value in values.items():
+            var = self.variables.get(name)
+            if var is None:
+                raise KeyError(f"{self.md.modelName} has no variable '{name}'")
+            vr = [var.valueReference]
+            if var.type == "Real":
+                self._call(f"fmi2SetReal({name})", self.fmu.setReal, vr, [float(value)])
+            elif var.type in ("Integer", "Enumeration"):
+                if isinstance(value, str) and var.type == "Enumeration":
+                    items = {i.name: int(i.value) for i in var.declaredType.items}
+                    if value not in items:
+                        raise ValueError(f"{name}: '{value}' is not one of {sorted(items)}")
+                    value = items[value]
+                self._call(f"fmi2SetInteger({name})", self.fmu.setInteger, vr, [int(value)])
+            elif var.type == "Boolean":
+                self._call(f"fmi2SetBoolean({name})", self.fmu.setBoolean, vr, [bool(value)])
+            elif var.type == "String":
+                self._call(f"fmi2SetString({name})", self.fmu.setString, vr, [str(value)])
+            else:  # pragma: no cover
+                raise TypeError(f"{name}: unsupported type {var.type}")
+
+    def get_real(self, names: Sequence[str]) -> list[float]:
+        return list(self.fmu.getReal([self.vr(n) for n in names]))
+
+    def start(self, start_values: Mapping[str, StartValue] | None = None) -> None:
+        """Reset, apply start values, initialise: the instance is at t = 0, ready to step."""
+        self._call("fmi2Reset", self.fmu.reset)
+        self._call("fmi2SetupExperiment", self.fmu.setupExperiment, None, 0.0)
+        self.set_values(start_values or {})
+        self._call("fmi2EnterInitializationMode", self.fmu.enterInitializationMode)
+        self._call("fmi2ExitInitializationMode", self.fmu.exitInitializationMode)
+        self.time = 0.0
+
+    def do_step(self, h: float) -> None:
+        self._call("fmi2DoStep", self.fmu.doStep, self.time, h)
+        self.time += h
+
+    def calculated_parameters(self) -> dict[str, float]:
+        out: dict[str, float] = {}
+        for v in self.md.modelVariables:
+            if v.causality == "calculatedParameter":
+                if v.type == "Real":
+                    out[v.name] = float(self.fmu.getReal([v.valueReference])[0])
+                elif v.type in ("Integer", "Enumeration"):
+                    out[v.name] = int(self.fmu.getInteger([v.valueReference])[0])
+        return out
+
+    def run(
+        self,
+        start_values: Mapping[str, StartValue] | None = None,
+        stop_time: float = 120.0,
+        step: float = 0.01,
+        outputs: Sequence[str] | None = None,
+        inputs: InputFunction | None = None,
+    ) -> RunOutput:
+        """Run from t = 0 to stop_time with communication step ``step``.
+
+        ``inputs(t)`` returns input values to set before the step that starts at t (held over
+        that step). Outputs are recorded at t = 0, step, 2*step, ...
+        """
+        if outputs is None:
+            outputs = [v.name for v in self.md.modelVariables if v.causality == "output"]
+        n = int(round(stop_time / step))
+        if n < 1 or abs(n * step - stop_time) > 1e-9 * max(1.0, stop_time):
+            raise ValueError(f"stop_time {stop_time} is not a whole number of steps {step}")
+        self.start(start_values)
+        vrs = [self.vr(name) for name in outputs]
+        data = np.empty((n + 1, len(vrs)))
+        get_real = self.fmu.getReal
+        data[0] = get_real(vrs)
+        input_vrs: dict[str, int] = {}
+        for k in range(n):
+            t = k * step
+            if inputs is not None:
+                values = inputs(t)
+                names = list(values)
+                for name in names:
+                    if name not in input_vrs:
+                        input_vrs[name] = self.vr(name)
+                self._call(
+                    "fmi2SetReal(inputs)",
+                    self.fmu.setReal,
+                    [input_vrs[x] for x in names],
+                    [float(values[x]) for x in names],
+                )
+            self._call("fmi2DoStep", self.fmu.doStep, t, step)
+            data[k + 1] = get_real(vrs)
+        self.time = n * step
+        calc = self.calculated_parameters()
+        return RunOutput(
+            time=np.arange(n + 1) * step,
+            values={name: data[:, j].copy() for j, name in enumerate(outputs)},
+            calculated=calc,
+        )
+
+
+_RUNNERS: dict[tuple[str, int], FmuRunner] = {}
+
+
+def get_runner(fmu_path: str | os.PathLike | None = None) -> FmuRunner:
+    """The process's runner for this FMU, created on first use (load once, reuse)."""
+    path = Path(fmu_path) if fmu_path is not None else default_fmu()
+    key = (str(path.resolve()), os.getpid())
+    runner = _RUNNERS.get(key)
+    if runner is None:
+        runner = FmuRunner(path)
+        _RUNNERS[key] = runner
+    return runner
