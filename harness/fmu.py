@@ -58,8 +58,10 @@ class LogCapture:
     messages: list[tuple[int, str, str]] = field(default_factory=list)
     echo: bool = False
 
-    def __call__(self, component, instance_name, status, category, message) -> None:
-        text = message.decode("utf-8", "replace")
+    def __call__(self, component, instance_name, status, category, message, arg) -> None:
+        # Our FMUs log with the format "%s" and the text as its one argument.
+        raw = arg if message == b"%s" and arg is not None else message
+        text = (raw or b"").decode("utf-8", "replace")
         cat = category.decode("utf-8", "replace")
         self.messages.append((int(status), cat, text))
         if self.echo:
@@ -83,6 +85,13 @@ class RunOutput:
 
 InputFunction = Callable[[float], Mapping[str, float]]
 
+# fmi2CallbackLogger(env, instanceName, status, category, message, ...) with the first
+# variadic argument read as a string (register/stack position as for a sixth argument).
+_LOGGER_WITH_ARG = ctypes.CFUNCTYPE(
+    None, ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p,
+    ctypes.c_char_p,
+)
+
 
 class FmuRunner:
     """One extracted FMU and one instance of it, reused for every run in this process."""
@@ -94,19 +103,16 @@ class FmuRunner:
         self.variables: dict[str, ScalarVariable] = {v.name: v for v in self.md.modelVariables}
         self.log = LogCapture()
         self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self.log)
+        # fmpy's logger proxy keeps one global target for all instances, which breaks when
+        # several runners live in a process; read the "%s" argument ourselves instead.
+        self._logger = _LOGGER_WITH_ARG(self.log)
+        self._callbacks.logger = ctypes.cast(self._logger, fmi2CallbackLoggerTYPE)
         libc = ctypes.CDLL(None)
         libc.calloc.restype = ctypes.c_void_p
         libc.calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
         libc.free.argtypes = [ctypes.c_void_p]
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(libc.calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(libc.free)
-        try:  # fmpy's C proxy formats the variadic log message for us
-            from fmpy.logging import addLoggerProxy
-
-            addLoggerProxy(ctypes.byref(self._callbacks))
-        except Exception:  # pragma: no cover - proxy missing on exotic platforms
-            pass
         self.fmu = FMU2Slave(
             guid=self.md.guid,
             unzipDirectory=self.unzipdir,

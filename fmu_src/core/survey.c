@@ -78,7 +78,7 @@ int ds_survey_read_csv(DsSurvey *s, const char *path, const DsAllocator *al, cha
         snprintf(err, errlen, "surveyFile: cannot open '%s' (%s)", path, strerror(errno));
         return -1;
     }
-    int cap = 64, n = 0, lineno = 0, data_lines = 0;
+    int cap = 64, n = 0, lineno = 0, header_seen = 0;
     double *rows = malloc((size_t)cap * 3 * sizeof(double));
     char line[512];
     int rc = -1;
@@ -100,14 +100,16 @@ int ds_survey_read_csv(DsSurvey *s, const char *path, const DsAllocator *al, cha
         double v[3];
         int k = parse_row(p, v);
         if (k < 0 || k != 3) {
-            if (data_lines == 0 && n == 0 && lineno == 1 && k < 0) continue; /* header */
+            if (n == 0 && k < 0 && !header_seen) { /* one header line before the data */
+                header_seen = 1;
+                continue;
+            }
             snprintf(err, errlen,
                      "surveyFile: '%s' line %d: expected 3 numbers (MD m, inclination deg, "
                      "azimuth deg)",
                      path, lineno);
             goto done;
         }
-        data_lines++;
         for (int j = 0; j < 3; j++) {
             if (!isfinite(v[j])) {
                 snprintf(err, errlen, "surveyFile: '%s' line %d: value is not finite", path,
