@@ -1,0 +1,581 @@
+/* Unit tests of the solver core (fmu_src/core), no FMI. Built and run under ASan + UBSan by
+ * tests/c/run.sh. Every check prints one PASS or FAIL line; the exit status is the number of
+ * failures (capped), so 0 means all passed.
+ *
+ *   a. energy conservation of pure transport (no friction, no damping, top held still)
+ *   b. energy bookkeeping of the free top drive coupled to the string (rig.c's scheme)
+ *   c. survey evaluation (built-in Well B, the same stations from CSV, malformed CSVs)
+ *   d. validation messages of ds_string_create
+ */
+#define _POSIX_C_SOURCE 200809L /* mkdtemp, unlink, rmdir for the temporary CSV files */
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "drillstring.h"
+#include "rig.h"
+#include "survey.h"
+#include "topdrive.h"
+
+#define PI 3.14159265358979323846
+#define DEG (PI / 180.0)
+
+static int n_pass, n_fail;
+
+static void check(int ok, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+static void check(int ok, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    printf("%s: ", ok ? "PASS" : "FAIL");
+    vprintf(fmt, ap);
+    printf("\n");
+    va_end(ap);
+    if (ok) n_pass++;
+    else n_fail++;
+    fflush(stdout);
+}
+
+static const DsAllocator AL = {calloc, free};
+
+/* The reference string of DESIGN.md section 3 at bitDepth 2500 m. */
+static DsStringConfig ref_config(void)
+{
+    DsStringConfig c;
+    memset(&c, 0, sizeof c);
+    c.n_sections = 2;
+    c.sec[0].length = 2270.0;
+    c.sec[0].od = 0.146529;
+    c.sec[0].id = 0.123024;
+    c.sec[0].G = 61e9;
+    c.sec[0].rho = 7850.0;
+    c.sec_name[0] = "pipe";
+    c.sec[1].length = 230.0;
+    c.sec[1].od = 0.2019;
+    c.sec[1].id = 0.1079;
+    c.sec[1].G = 67e9;
+    c.sec[1].rho = 7850.0;
+    c.sec_name[1] = "bha";
+    c.mu_s = 0.34;
+    c.mu_k = 0.187;
+    c.omega_c = 14.0 * 2.0 * PI / 60.0;
+    c.k_t = 0.1;
+    c.normal_force = DS_NF_GRAVITY;
+    c.mud_density = 1200.0;
+    c.n_cells = 1000;
+    c.sync_step = 0.01;
+    return c;
+}
+
+/* Lossless string: no friction, no damping. */
+static DsStringConfig lossless_config(void)
+{
+    DsStringConfig c = ref_config();
+    c.mu_s = c.mu_k = 0.0;
+    c.k_t = 0.0;
+    return c;
+}
+
+/* omega = 0, tau(x) = 5000*sin(pi*x/L) N*m, exactly 0 at the top and the bit. */
+static void set_twisted(DsString *s)
+{
+    const int nn = ds_string_n_nodes(s);
+    const double L = ds_string_node_md(s, nn - 1);
+    double *w = calloc((size_t)nn, sizeof(double));
+    double *t = calloc((size_t)nn, sizeof(double));
+    if (!w || !t) {
+        fprintf(stderr, "out of memory\n");
+        exit(99);
+    }
+    for (int i = 1; i < nn - 1; i++) t[i] = 5000.0 * sin(PI * ds_string_node_md(s, i) / L);
+    ds_string_set_state(s, w, t);
+    free(w);
+    free(t);
+}
+
+static DsString *make_string(const DsStringConfig *cfg, DsSurvey *sv)
+{
+    char err[512];
+    if (ds_survey_builtin_wellb(sv, &AL, err, sizeof err) != 0) {
+        fprintf(stderr, "built-in survey: %s\n", err);
+        exit(99);
+    }
+    DsString *s = ds_string_create(cfg, sv, &AL, err, sizeof err);
+    if (!s) {
+        fprintf(stderr, "ds_string_create: %s\n", err);
+        exit(99);
+    }
+    return s;
+}
+
+/* ------------------------------------------------------------------ a. pure transport */
+
+static void test_transport_energy(void)
+{
+    printf("\n== a. energy conservation, pure transport (mu_s = mu_k = k_t = 0, top held)\n");
+    DsStringConfig cfg = lossless_config();
+    DsSurvey sv;
+    DsString *s = make_string(&cfg, &sv);
+    const double dt = ds_string_dt(s);
+    const int nn = ds_string_n_nodes(s);
+    printf("   grid: %d nodes, dt = %.6g s, interface node %d, bit node %d\n", nn, dt,
+           ds_string_section(s, 1)->first_node, nn - 1);
+    set_twisted(s);
+    const double e0 = ds_string_energy(s);
+    ds_string_step(s, 0.0, NULL);
+    const double e1 = ds_string_energy(s);
+    ds_string_step(s, 0.0, NULL);
+    const double e2 = ds_string_energy(s);
+    /* ds_string_set_state writes both parities at once, but the lattice (i+n even) only ever
+     * reads the even nodes of step 0; the odd ones are overwritten by step 1 unread. E(0) is
+     * evaluated on the even nodes, except that at a section interface on the even parity
+     * ds_string_energy also takes the incoming invariants from the interface's odd
+     * neighbours, which at step 0 are set_state's values on the unused lattice, and the
+     * interface's outgoing invariants are set_state's, not the lossless scattering of those
+     * incoming ones. Likewise a top node written with tau(0) != 0 but omega(0) = omega_top is
+     * not a reflection (alpha0 != 2*omega_top - beta0), so step 1 changes the energy by the
+     * second half of a boundary work that never happened. So E(0) need not be the energy of
+     * the state that is transported, and E(1) need not equal it. From step 1 on every value
+     * entering the energy was produced (or read) by the scheme; step 2 is the first even step
+     * (top node on the lattice) after that, so it is the reference. On the reference grid
+     * the interface node is odd (977, printed) and tau(0) = omega(0) = 0, so E(0) happens to
+     * agree as well: printed, not asserted. */
+    printf("   E(0) = %.12g J, E(1) = %.12g J, E(2) = %.12g J; (E(0)-E(2))/E(2) = %.3g, "
+           "(E(1)-E(2))/E(2) = %.3g\n",
+           e0, e1, e2, (e0 - e2) / e2, (e1 - e2) / e2);
+    const double eref = e2;
+    const long n_steps = (long)floor(10.0 / dt + 0.5);
+    double max_even = 0.0, max_odd = 0.0;
+    double tau_top_max = 0.0;
+    for (long n = 3; n <= n_steps; n++) {
+        ds_string_step(s, 0.0, NULL);
+        double rel = fabs(ds_string_energy(s) - eref) / eref;
+        if (n % 2 == 0) max_even = fmax(max_even, rel);
+        else max_odd = fmax(max_odd, rel);
+        tau_top_max = fmax(tau_top_max, fabs(ds_string_tau_top(s)));
+    }
+    check(eref > 1e3, "initial string energy %.6g J is that of the twisted string (> 1 kJ)", eref);
+    check(tau_top_max > 1000.0,
+          "the waves reach the top and reflect (max |tau_top| = %.4g N*m over 10 s)",
+          tau_top_max);
+    /* Transport is exact (CFL = 1), the top (omega = 0) and the bit (tau = 0) reflect without
+     * loss and the interface scatters without loss, and each value carries the same energy
+     * weight on both parities, so the energy holds on odd steps as well: checked on every
+     * step from step 2 on. */
+    check(max_even <= 1e-9,
+          "energy constant to 1e-9 relative on every even step over %.0f s (%ld steps): max "
+          "rel. deviation %.3g",
+          n_steps * dt, n_steps, max_even);
+    check(max_odd <= 1e-9,
+          "energy constant to 1e-9 relative on every odd step as well: max rel. deviation %.3g",
+          max_odd);
+    check(fabs(e1 - e2) / e2 <= 1e-9,
+          "E(1) = E(2) to 1e-9 (the first step already transports the step-0 lattice "
+          "losslessly): %.3g",
+          fabs(e1 - e2) / e2);
+    ds_string_free(s, &AL);
+    ds_survey_free(&sv, &AL);
+}
+
+/* ------------------------------------------------------------------ b. free top drive */
+
+/* Energy bookkeeping of the explicit top-drive coupling (rig.c: the top drive is advanced
+ * first with the surface torque held since the last top-node update, then the string is
+ * stepped with the new omega_td; the top node is updated on even steps).
+ *
+ * Let k = 2m be an even step, w_k = omega_td after step k (the speed the top node moved with
+ * at step k) and tau_k = tau(t,0) computed at step k. tau_k is held over steps k+1 and k+2:
+ *
+ *   top drive:  w_{k+2} = w_k - 2*dt*tau_k/J, so
+ *               J/2*(w_{k+2}^2 - w_k^2) = -2*dt*tau_k*w_k + 2*dt^2*tau_k^2/J.
+ *
+ *   string:     the top half-node reflects alpha0 = 2*w_k - beta0, so tau_k = Z*(w_k - beta0)
+ *               and alpha0^2 - beta0^2 = (alpha0 - beta0)*(alpha0 + beta0) = (2*tau_k/Z)*2*w_k.
+ *               ds_string_energy weights the top half-node's alpha0 and beta0 with Z*dt/4 each,
+ *               an interior node's with Z*dt/2. beta0 arrived from node 1 (weight Z*dt/2) and
+ *               alpha0 leaves to node 1 at step k+1 (weight Z*dt/2), so the top-boundary work
+ *               Z*dt/2*(alpha0^2 - beta0^2) = 2*dt*tau_k*w_k enters the string energy in two
+ *               halves, G_k = dt*tau_k*w_k at step k and G_k at step k+1.
+ *
+ * So the string gains 2*dt*tau_k*w_k and the top drive loses it minus 2*dt^2*tau_k^2/J, as the
+ * brief says, but the string's gain is booked over steps (k, k+1) while the top drive's loss
+ * falls on steps (k+1, k+2). With E = ds_string_energy + J/2*omega_td^2 read on even steps:
+ *
+ *   E_{k+2} - E_k = 2*dt^2*tau_k^2/J + G_{k+2} - G_k           (exact in exact arithmetic)
+ *
+ * i.e. the naive per-pair identity E_{k+2} - E_k = 2*dt^2*tau_k^2/J is off by the change of
+ * the half-booked work G. The quantity E*_k = E_k - G_k (the string energy with the top
+ * half-node counted before its reflection, Z*dt/2*beta0^2) obeys it exactly:
+ *
+ *   E*_{k+2} - E*_k = 2*dt^2*tau_k^2/J,   so  0 <= E*(T) - E*(0) <= T*dt*max(tau^2)/J.
+ *
+ * The raw E telescopes to E(T) - E(0) = sum of 2*dt^2*tau^2/J + G_T - G_0.
+ * (There is no dissipation anywhere: mu_s = mu_k = k_t = 0.) */
+static void test_topdrive_energy(void)
+{
+    printf("\n== b. free top drive (no controller, friction or damping): energy bookkeeping\n");
+    DsStringConfig cfg = lossless_config();
+    DsSurvey sv, sv2;
+    DsString *s = make_string(&cfg, &sv);
+    DsString *s2 = make_string(&cfg, &sv2); /* the same, stepped through ds_rig_step */
+    const double dt = ds_string_dt(s);
+    const double J = 2900.0;
+    const double w_init = 2.0; /* rad/s, string at rest and twisted */
+    DsTopDriveConfig tdc = {J, 0.0, 0.0, 0.0};
+    DsTopDrive td;
+    ds_topdrive_init(&td, &tdc, dt);
+    td.omega = w_init;
+    set_twisted(s);
+
+    char err[512];
+    DsRig rig;
+    int rc = ds_rig_init(&rig, s2, &tdc, DS_CONTROL_TORQUE_INPUT, err, sizeof err);
+    check(rc == 0, "ds_rig_init in torque-input mode with kp = ki = 0 accepts J_TD = %g (%s)",
+          J, rc == 0 ? "ok" : err);
+    rig.td.omega = w_init;
+    set_twisted(s2);
+
+    long n = 0;
+    int rig_identical = 1;
+    /* what rig.c does, with tau_m = 0 */
+#define STEP()                                                                               \
+    do {                                                                                     \
+        ds_topdrive_advance(&td, 0.0, 0.0, ds_string_tau_top(s));                            \
+        ds_string_step(s, td.omega, NULL);                                                   \
+        ds_rig_step(&rig, 0.0, 0.0);                                                         \
+        if (td.omega != rig.td.omega || ds_string_tau_top(s) != ds_string_tau_top(s2) ||     \
+            ds_string_energy(s) != ds_string_energy(s2))                                     \
+            rig_identical = 0;                                                               \
+        n++;                                                                                 \
+    } while (0)
+
+    /* step 2 is the first even step on the consistent lattice (see a.) */
+    STEP();
+    STEP();
+    double tau_k = ds_string_tau_top(s), w_k = td.omega;
+    double E_k = ds_string_energy(s) + 0.5 * J * w_k * w_k;
+    const double E_ref = E_k, G_ref = dt * tau_k * w_k, Estar_ref = E_ref - G_ref;
+    double sum_pred = 0.0, max_tau2 = tau_k * tau_k;
+    double max_pair_err = 0.0, max_pair_naive = 0.0, max_cum_err = 0.0, max_G = fabs(G_ref);
+    double min_pred = INFINITY;
+    const long n_steps = (long)floor(10.0 / dt + 0.5);
+    while (n + 2 <= n_steps) {
+        const double pred = 2.0 * dt * dt * tau_k * tau_k / J;
+        const double Estar_k = E_k - dt * tau_k * w_k;
+        STEP();
+        STEP();
+        const double tau_n = ds_string_tau_top(s), w_n = td.omega;
+        const double E_n = ds_string_energy(s) + 0.5 * J * w_n * w_n;
+        const double G_n = dt * tau_n * w_n;
+        const double Estar_n = E_n - G_n;
+        sum_pred += pred;
+        min_pred = fmin(min_pred, pred);
+        max_pair_err = fmax(max_pair_err, fabs((Estar_n - Estar_k) - pred));
+        max_pair_naive = fmax(max_pair_naive, fabs((E_n - E_k) - pred));
+        max_cum_err = fmax(max_cum_err, fabs((Estar_n - Estar_ref) - sum_pred));
+        max_G = fmax(max_G, fabs(G_n));
+        max_tau2 = fmax(max_tau2, tau_n * tau_n);
+        tau_k = tau_n;
+        w_k = w_n;
+        E_k = E_n;
+    }
+#undef STEP
+    const double T = (n - 2) * dt;
+    const double Estar_T = E_k - dt * tau_k * w_k;
+    printf("   %ld steps (dt = %.6g s), T = %.4f s after the reference step 2\n", n, dt, T);
+    printf("   E(0) = %.10g J, E(T) = %.10g J, E(T)-E(0) = %.6g J; E*(T)-E*(0) = %.6g J; "
+           "sum 2*dt^2*tau^2/J = %.6g J; G(T)-G(0) = %.6g J; max|G| = %.4g J\n",
+           E_ref, E_k, E_k - E_ref, Estar_T - Estar_ref, sum_pred, dt * tau_k * w_k - G_ref,
+           max_G);
+    printf("   naive per-pair identity (raw E, without the G terms): max error %.4g J = %.3g of "
+           "E; it is the change of G, not round-off\n",
+           max_pair_naive, max_pair_naive / E_ref);
+    check(rig_identical,
+          "the test's top-drive integration is bitwise what ds_rig_step does (torque-input "
+          "mode, tau_m_in = 0)");
+    check(max_pair_err <= 1e-9 * E_ref,
+          "every pair of steps: E* changes by exactly 2*dt^2*tau_top^2/J: max error %.3g J = "
+          "%.3g relative to E (limit 1e-9)",
+          max_pair_err, max_pair_err / E_ref);
+    check(max_cum_err <= 1e-9 * E_ref,
+          "cumulative: E*(t) - E*(0) = sum of 2*dt^2*tau^2/J at every even step: max error "
+          "%.3g J = %.3g relative (limit 1e-9)",
+          max_cum_err, max_cum_err / E_ref);
+    const double raw_cum_err = fabs((E_k - E_ref) - (sum_pred + dt * tau_k * w_k - G_ref));
+    check(raw_cum_err <= 1e-9 * E_ref,
+          "raw E telescopes: E(T) - E(0) = sum 2*dt^2*tau^2/J + G(T) - G(0): error %.3g "
+          "relative",
+          raw_cum_err / E_ref);
+    const double bound = T * dt * max_tau2 / J;
+    check(Estar_T - Estar_ref >= 0.0 && Estar_T - Estar_ref <= bound,
+          "0 <= E*(T) - E*(0) = %.6g J <= T*dt*max(tau^2)/J = %.6g J", Estar_T - Estar_ref,
+          bound);
+    check(fabs(E_k - E_ref) <= bound, "|E(T) - E(0)| = %.6g J <= T*dt*max(tau^2)/J = %.6g J",
+          fabs(E_k - E_ref), bound);
+    check(sum_pred > 1e3 * max_pair_err && sum_pred > 0.0,
+          "the check is not vacuous: the Euler energy gain %.4g J is far above the round-off "
+          "%.3g J",
+          sum_pred, max_pair_err);
+    ds_string_free(s, &AL);
+    ds_string_free(s2, &AL);
+    ds_survey_free(&sv, &AL);
+    ds_survey_free(&sv2, &AL);
+}
+
+/* ------------------------------------------------------------------ c. survey */
+
+static char tmpdir[512];
+
+static int write_file(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    if (!f) return -1;
+    fputs(text, f);
+    return fclose(f);
+}
+
+static void expect_csv_error(const char *what, const char *name, const char *text)
+{
+    char path[700], err[1024];
+    snprintf(path, sizeof path, "%s/%s", tmpdir, name);
+    if (text && write_file(path, text) != 0) {
+        check(0, "could not write %s", path);
+        return;
+    }
+    DsSurvey sv;
+    err[0] = '\0';
+    int rc = ds_survey_read_csv(&sv, path, &AL, err, sizeof err);
+    check(rc == -1 && strstr(err, "surveyFile") != NULL && sv.md == NULL,
+          "CSV %s: rc = %d, message: %s", what, rc, err);
+    if (rc == 0) ds_survey_free(&sv, &AL);
+    if (text) unlink(path);
+}
+
+static void test_survey(void)
+{
+    printf("\n== c. survey\n");
+    char err[1024];
+    DsSurvey b;
+    check(ds_survey_builtin_wellb(&b, &AL, err, sizeof err) == 0, "built-in Well B loads");
+    struct { double md, inc_deg; } pts[] = {{0.0, 0.0},     {150.0, 0.0},   {300.0, 0.0},
+                                            {500.0, 20.0},  {700.0, 40.0},  {1000.0, 40.0},
+                                            {1287.5, 42.5}, {1325.0, 45.0}, {2000.0, 45.0},
+                                            {3000.0, 45.0}};
+    for (size_t i = 0; i < sizeof pts / sizeof pts[0]; i++) {
+        DsSurveyPoint p = ds_survey_eval(&b, pts[i].md);
+        check(fabs(p.inc - pts[i].inc_deg * DEG) <= 1e-12,
+              "Well B inclination at MD %g m = %.12g deg (expected %g)", pts[i].md, p.inc / DEG,
+              pts[i].inc_deg);
+    }
+    const double build1 = 3.0 * DEG / 30.0, build2 = 2.0 * DEG / 30.0;
+    double max_err = 0.0;
+    /* At a station ds_survey_eval uses the interval below it (right-continuous derivative):
+     * dinc_ds(700) is the hold's 0, dinc_ds(300) the build's. So the build is [300, 700). */
+    for (double md = 300.0; md < 700.0; md += 12.5)
+        max_err = fmax(max_err, fabs(ds_survey_eval(&b, md).dinc_ds - build1));
+    check(max_err <= 1e-12 * build1 + 1e-15,
+          "dinc_ds = 3 deg/30 m = %.9g rad/m over the 300-700 m build (max error %.3g rad/m)",
+          build1, max_err);
+    max_err = 0.0;
+    for (double md = 1250.0; md < 1325.0; md += 5.0)
+        max_err = fmax(max_err, fabs(ds_survey_eval(&b, md).dinc_ds - build2));
+    check(max_err <= 1e-12 * build2 + 1e-15,
+          "dinc_ds = 2 deg/30 m over the 1250-1325 m build (max error %.3g rad/m)", max_err);
+    double max_hold = 0.0;
+    const double holds[] = {100.0, 299.0, 701.0, 1000.0, 1249.0, 1326.0, 2000.0, 2999.0};
+    for (size_t i = 0; i < sizeof holds / sizeof holds[0]; i++) {
+        DsSurveyPoint p = ds_survey_eval(&b, holds[i]);
+        max_hold = fmax(max_hold, fmax(fabs(p.dinc_ds), fabs(p.dazi_ds_sin_inc)));
+    }
+    check(max_hold <= 1e-12, "dinc_ds = dazi_ds*sin(inc) = 0 on the holds (max %.3g rad/m)",
+          max_hold);
+
+    /* the same stations from a CSV file, with a header line first and a comment */
+    char path[700];
+    snprintf(path, sizeof path, "%s/wellb.csv", tmpdir);
+    write_file(path, "md_m,inclination_deg,azimuth_deg\n0,0,0\n# the build\n300,0,0\n700,40,0\n"
+                     "1250,40,0\n1325,45,0\n3000,45,0\n");
+    DsSurvey c;
+    int rc = ds_survey_read_csv(&c, path, &AL, err, sizeof err);
+    check(rc == 0, "CSV with the Well B stations loads (%s)", rc == 0 ? "ok" : err);
+    if (rc == 0) {
+        int same = c.n == b.n;
+        long n_cmp = 0;
+        for (double md = 0.0; same && md <= 3000.0; md += 7.3) {
+            DsSurveyPoint p = ds_survey_eval(&b, md), q = ds_survey_eval(&c, md);
+            same = p.inc == q.inc && p.azi == q.azi && p.dinc_ds == q.dinc_ds &&
+                   p.dazi_ds_sin_inc == q.dazi_ds_sin_inc;
+            n_cmp++;
+        }
+        check(same, "CSV survey evaluates bitwise identical to the built-in one (%ld MDs)",
+              n_cmp);
+        ds_survey_free(&c, &AL);
+    }
+    unlink(path);
+    /* Comment lines before the header, as in fmu_src/resources/WellB.csv (survey.h: "Lines
+     * that start with '#' and a first line that is not numeric (a header) are skipped"). */
+    snprintf(path, sizeof path, "%s/wellb_commented.csv", tmpdir);
+    write_file(path, "# Well B\n# MD, inclination, azimuth\nmd_m,inclination_deg,azimuth_deg\n"
+                     "0,0,0\n300,0,0\n700,40,0\n1250,40,0\n1325,45,0\n3000,45,0\n");
+    rc = ds_survey_read_csv(&c, path, &AL, err, sizeof err);
+    check(rc == 0, "CSV with comment lines before its header loads (%s)", rc == 0 ? "ok" : err);
+    if (rc == 0) ds_survey_free(&c, &AL);
+    unlink(path);
+    /* The file shipped in the FMU's resources must load and be the same survey (run.sh runs
+     * from the repository root). */
+    FILE *probe = fopen("fmu_src/resources/WellB.csv", "r");
+    if (probe) {
+        fclose(probe);
+        rc = ds_survey_read_csv(&c, "fmu_src/resources/WellB.csv", &AL, err, sizeof err);
+        check(rc == 0, "fmu_src/resources/WellB.csv loads (%s)", rc == 0 ? "ok" : err);
+        if (rc == 0) {
+            int same = c.n == b.n;
+            for (int i = 0; same && i < c.n; i++)
+                same = c.md[i] == b.md[i] && c.inc[i] == b.inc[i] && c.azi[i] == b.azi[i];
+            check(same, "fmu_src/resources/WellB.csv holds the built-in stations");
+            ds_survey_free(&c, &AL);
+        }
+    } else {
+        printf("   (fmu_src/resources/WellB.csv is not reachable from the working directory: "
+               "not checked)\n");
+    }
+
+    expect_csv_error("non-numeric field in a data line", "bad_field.csv",
+                     "md,inc,azi\n0,0,0\n300,abc,0\n700,40,0\n");
+    expect_csv_error("decreasing MD", "decreasing.csv", "0,0,0\n700,40,0\n300,0,0\n");
+    expect_csv_error("one station only", "one.csv", "md,inc,azi\n0,0,0\n");
+    expect_csv_error("missing file", "does_not_exist.csv", NULL);
+    expect_csv_error("inclination 200 deg", "inc200.csv", "0,0,0\n1000,200,0\n");
+    expect_csv_error("two fields in a data line", "two_fields.csv", "0,0,0\n1000,20\n");
+    expect_csv_error("empty file", "empty.csv", "");
+    ds_survey_free(&b, &AL);
+}
+
+/* ------------------------------------------------------------------ d. validation */
+
+static void expect_create_error(const char *what, const DsStringConfig *cfg, const DsSurvey *sv,
+                                const char *name)
+{
+    char err[1024] = "";
+    DsString *s = ds_string_create(cfg, sv, &AL, err, sizeof err);
+    check(s == NULL && strstr(err, name) != NULL, "%s: %s, message names '%s': %s", what,
+          s ? "created (expected NULL)" : "NULL", name, err);
+    char err2[1024] = "";
+    int rc = ds_string_check(cfg, sv, err2, sizeof err2);
+    /* the grid-dependent limits are found by create only */
+    if (rc == 0 && strstr(err, "grid") == NULL && strstr(err, "half a grid step") == NULL)
+        check(0, "%s: ds_string_check accepts what ds_string_create rejects", what);
+    if (s) ds_string_free(s, &AL);
+}
+
+static void test_validation(void)
+{
+    printf("\n== d. validation of ds_string_create\n");
+    char err[1024];
+    DsSurvey sv;
+    if (ds_survey_builtin_wellb(&sv, &AL, err, sizeof err) != 0) {
+        check(0, "built-in survey: %s", err);
+        return;
+    }
+    DsStringConfig ok = ref_config();
+    DsString *s = ds_string_create(&ok, &sv, &AL, err, sizeof err);
+    check(s != NULL, "the reference configuration is accepted");
+    if (s) {
+        double len = 0.0;
+        for (int k = 0; k < ds_string_n_sections(s); k++) {
+            const DsSectionGrid *g = ds_string_section(s, k);
+            double err_len = g->length_model - ok.sec[k].length;
+            check(fabs(err_len) <= 0.5 * g->dx,
+                  "section %d rounded to %d steps of %.4g m: length error %.4g m within half a "
+                  "step",
+                  k + 1, g->n_steps, g->dx, err_len);
+            len += ok.sec[k].length;
+        }
+        check(ds_string_node_md(s, ds_string_n_nodes(s) - 1) == len,
+              "bit node at the exact bit depth %g m", len);
+        check(fabs(0.01 / ds_string_dt(s) - floor(0.01 / ds_string_dt(s) + 0.5)) < 1e-9 &&
+                  (long)floor(0.01 / ds_string_dt(s) + 0.5) % 2 == 0,
+              "dt = %.6g s divides the 0.01 s sync step an even number of times",
+              ds_string_dt(s));
+        ds_string_free(s, &AL);
+    }
+
+    DsStringConfig c;
+    c = ok; c.sec[0].id = c.sec[0].od;
+    expect_create_error("pipe id = od", &c, &sv, "pipe.id");
+    c = ok; c.sec[1].id = 0.25;
+    expect_create_error("bha id > od", &c, &sv, "bha.id");
+    c = ok; c.sec[0].od = 0.0; c.sec[0].id = 0.0;
+    expect_create_error("pipe od = 0", &c, &sv, "pipe.od");
+    c = ok; c.sec[0].od = -0.1;
+    expect_create_error("pipe od < 0", &c, &sv, "pipe.od");
+    c = ok; c.sec[0].length = NAN;
+    expect_create_error("pipe length NaN", &c, &sv, "pipe.length");
+    c = ok; c.sec[1].G = INFINITY;
+    expect_create_error("bha G infinite", &c, &sv, "bha.G");
+    c = ok; c.sec_name[0] = NULL; c.sec[0].rho = 0.0;
+    expect_create_error("unnamed section rho = 0", &c, &sv, "section[1].rho");
+    c = ok; c.mu_k = 0.5;
+    expect_create_error("mu_k > mu_s", &c, &sv, "mu_k");
+    c = ok; c.mu_s = NAN;
+    expect_create_error("mu_s NaN", &c, &sv, "mu_s");
+    c = ok; c.omega_c = 0.0;
+    expect_create_error("omega_c = 0", &c, &sv, "omega_c");
+    c = ok; c.omega_c = -1.0;
+    expect_create_error("omega_c < 0", &c, &sv, "omega_c");
+    c = ok; c.k_t = -0.1;
+    expect_create_error("k_t < 0", &c, &sv, "k_t");
+    c = ok; c.n_cells = DS_MIN_NODES - 1;
+    expect_create_error("nCells below the minimum", &c, &sv, "nCells");
+    c = ok; c.n_cells = DS_MAX_NODES + 1;
+    expect_create_error("nCells above the maximum", &c, &sv, "nCells");
+    c = ok; c.n_cells = -5;
+    expect_create_error("nCells negative", &c, &sv, "nCells");
+    c = ok; c.n_sections = 0;
+    expect_create_error("no sections", &c, &sv, "sections");
+    c = ok; c.sec[1].length = 0.5;
+    expect_create_error("BHA shorter than half a grid step", &c, &sv, "bha.length");
+    c = ok; c.normal_force = DS_NF_SOFT_STRING; c.mud_density = 8000.0;
+    expect_create_error("softString with mud denser than steel", &c, &sv, "mudDensity");
+
+    /* a survey that ends above the bit */
+    char path[700];
+    snprintf(path, sizeof path, "%s/short.csv", tmpdir);
+    write_file(path, "0,0,0\n1000,10,0\n");
+    DsSurvey short_sv;
+    int rc = ds_survey_read_csv(&short_sv, path, &AL, err, sizeof err);
+    check(rc == 0, "2-station survey to 1000 m loads (%s)", rc == 0 ? "ok" : err);
+    if (rc == 0) {
+        expect_create_error("survey ends at 1000 m above the 2500 m bit", &ok, &short_sv,
+                            "surveyFile");
+        ds_survey_free(&short_sv, &AL);
+    }
+    unlink(path);
+    ds_survey_free(&sv, &AL);
+}
+
+int main(void)
+{
+    setvbuf(stdout, NULL, _IOLBF, 0);
+    const char *base = getenv("TMPDIR");
+    snprintf(tmpdir, sizeof tmpdir, "%s/ds_test_core_XXXXXX", base && *base ? base : "/tmp");
+    if (!mkdtemp(tmpdir)) {
+        perror("mkdtemp");
+        return 99;
+    }
+    test_transport_energy();
+    test_topdrive_energy();
+    test_survey();
+    test_validation();
+    rmdir(tmpdir);
+    printf("\ntest_core: %d passed, %d failed\n", n_pass, n_fail);
+    return n_fail > 100 ? 100 : n_fail;
+}
