@@ -63,7 +63,10 @@ build_model() {
     local srcs=()
     for f in $(model_sources "$model"); do srcs+=("$(find_source "$f")"); done
     # shellcheck disable=SC2086
-    $cc -std=c99 -O2 -Wall -Wextra -Werror -fPIC -fvisibility=hidden -shared ${EXTRA_CFLAGS:-} \
+    # -ftree-vectorize with the dynamic cost model vectorises the node loop (SSE2, portable
+    # x86-64); it changes no result: there is no reassociation.
+    $cc -std=c99 -O2 -ftree-vectorize -fvect-cost-model=dynamic -Wall -Wextra -Werror -fPIC \
+        -fvisibility=hidden -shared ${EXTRA_CFLAGS:-} \
         -I"$headers" -I"$gen" -Ifmu_src/fmi2 -Ifmu_src/core -Ifmu_src/models \
         -o "$stage/binaries/linux64/$model.so" "${srcs[@]}" -lm
     # only the FMI functions may be exported

@@ -12,6 +12,7 @@
 #include <ctype.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -746,7 +747,25 @@ typedef struct StateHeader {
     double t_start, time, dt;
     int64_t n_done, snap_prev_n, snap_cur_n;
     uint64_t model_size;
+    uint64_t checksum; /* 64-bit FNV-1a of the whole blob with this field zero */
 } StateHeader;
+
+static uint64_t blob_checksum(const unsigned char *buf, size_t size)
+{
+    /* hash with the checksum field taken as zero */
+    const size_t at = offsetof(StateHeader, checksum);
+    static const unsigned char zero[sizeof(uint64_t)] = {0};
+    uint64_t h = 1469598103934665603ull;
+    const unsigned char *parts[3] = {buf, zero, buf + at + sizeof(uint64_t)};
+    const size_t lens[3] = {at, sizeof(uint64_t), size - at - sizeof(uint64_t)};
+    for (int k = 0; k < 3; k++) {
+        for (size_t i = 0; i < lens[k]; i++) {
+            h ^= parts[k][i];
+            h *= 1099511628211ull;
+        }
+    }
+    return h;
+}
 
 static size_t state_bytes(const Instance *in, size_t *model_size)
 {
@@ -778,6 +797,8 @@ static void state_write(const Instance *in, unsigned char *buf)
     memcpy(p, in->snap_prev, in->m->vars_size); p += in->m->vars_size;
     memcpy(p, in->snap_cur, in->m->vars_size); p += in->m->vars_size;
     if (ms) in->m->state_save(in->model, p);
+    h.checksum = blob_checksum(buf, (size_t)h.total_size);
+    memcpy(buf + offsetof(StateHeader, checksum), &h.checksum, sizeof h.checksum);
 }
 
 static fmi2Status state_read(Instance *in, const unsigned char *buf, size_t size, const char *fn)
@@ -795,6 +816,8 @@ static fmi2Status state_read(Instance *in, const unsigned char *buf, size_t size
     if (h.total_size != size)
         return fail(in, "%s: state declares %llu bytes but has %zu", fn,
                     (unsigned long long)h.total_size, size);
+    if (blob_checksum(buf, size) != h.checksum)
+        return fail(in, "%s: state checksum does not match: the state is corrupted", fn);
     if (h.layer_state != ST_STEP_COMPLETE && h.layer_state != ST_INSTANTIATED &&
         h.layer_state != ST_INIT && h.layer_state != ST_TERMINATED)
         return fail(in, "%s: state holds an invalid instance state %d", fn, (int)h.layer_state);
@@ -817,6 +840,17 @@ static fmi2Status state_read(Instance *in, const unsigned char *buf, size_t size
             mem_free(in, saved_vars);
             return fail(in, "%s: state holds %llu model bytes, its parameters need %zu", fn,
                         (unsigned long long)h.model_size, in->m->state_size(model));
+        }
+        const double dt = in->m->solver_step(model);
+        const double tol = 1e-9 * fmax(1.0, fabs(h.time));
+        if (h.dt != dt || h.n_done < 0 || h.snap_prev_n < 0 || h.snap_cur_n != h.n_done ||
+            h.snap_prev_n > h.n_done || h.t_start + h.n_done * dt < h.time - tol ||
+            (h.n_done > 0 && h.t_start + (h.n_done - 1) * dt >= h.time + tol)) {
+            in->m->destroy(model, &in->env);
+            mem_free(in, saved_vars);
+            return fail(in, "%s: the state's time %g s, step %g s and step count %lld do not "
+                            "agree",
+                        fn, h.time, h.dt, (long long)h.n_done);
         }
         in->m->state_load(model, p + 3 * vs);
         free_model(in);
@@ -922,6 +956,9 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     if (h.magic != STATE_MAGIC || h.version != STATE_VERSION || h.total_size != size)
         return fail(in, "fmi2DeSerializeFMUstate: not a version-%u state of %zu bytes",
                     STATE_VERSION, size);
+    if (blob_checksum((const unsigned char *)serializedState, size) != h.checksum)
+        return fail(in, "fmi2DeSerializeFMUstate: state checksum does not match: the state is "
+                        "corrupted");
     h.guid[GUID_BYTES - 1] = '\0';
     if (strcmp(h.guid, in->m->guid) != 0)
         return fail(in, "fmi2DeSerializeFMUstate: state of model GUID '%s', this is '%s'",
