@@ -24,25 +24,7 @@
 #define PI 3.14159265358979323846
 #define DEG (PI / 180.0)
 
-static int n_pass, n_fail;
-
-static void check(int ok, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-static void check(int ok, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    printf("%s: ", ok ? "PASS" : "FAIL");
-    vprintf(fmt, ap);
-    printf("\n");
-    va_end(ap);
-    if (ok) n_pass++;
-    else n_fail++;
-    fflush(stdout);
-}
+#include "check.h"
 
 static const DsAllocator AL = {calloc, free};
 
