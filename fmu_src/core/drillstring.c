@@ -24,6 +24,8 @@ struct DsString {
     /* parity-split node storage: node i lives at [i & 1][i >> 1] */
     double *a[2], *b[2];     /* alpha leaving the node downwards, beta leaving it upwards */
     double *fric[2];         /* speed lost per step per unit friction factor [rad/s] */
+    double *weight[2];       /* Coulomb torque per unit friction factor [N*m] */
+    double coulomb_scale;    /* sum of weight */
     double *md;              /* true measured depth per node [m] */
     double *len_w;           /* string length each node stands for [m] */
     /* dynamic scalars */
@@ -207,8 +209,8 @@ DsString *ds_string_create(const DsStringConfig *cfg, const DsSurvey *survey,
     }
     const int nn = (int)n_total + 1;
     const size_t half = (size_t)nn / 2 + 2;
-    /* 6 parity-split arrays + md + len_w */
-    s->block = al->calloc_fn(6 * half + 2 * (size_t)nn, sizeof(double));
+    /* 8 parity-split arrays + md + len_w */
+    s->block = al->calloc_fn(8 * half + 2 * (size_t)nn, sizeof(double));
     if (!s->block) {
         al->free_fn(s);
         snprintf(err, errlen, "out of memory for %d grid nodes", nn);
@@ -219,6 +221,7 @@ DsString *ds_string_create(const DsStringConfig *cfg, const DsSurvey *survey,
         s->a[q] = p; p += half;
         s->b[q] = p; p += half;
         s->fric[q] = p; p += half;
+        s->weight[q] = p; p += half;
     }
     s->md = p; p += nn;
     s->len_w = p;
@@ -282,6 +285,8 @@ DsString *ds_string_create(const DsStringConfig *cfg, const DsSurvey *survey,
         }
     }
     for (int i = 0; i < nn; i++) {
+        s->weight[i & 1][i >> 1] = s->fric[i & 1][i >> 1];
+        s->coulomb_scale += s->fric[i & 1][i >> 1];
         s->fric[i & 1][i >> 1] /= s->a[i & 1][i >> 1];
         s->a[i & 1][i >> 1] = 0.0;
     }
@@ -310,7 +315,24 @@ static inline double apply_source(double w, double fric, double mu_s, double mu_
     return w - copysign(dec, w);
 }
 
-void ds_string_step(DsString *s, double omega_top, const DsInjection *inj)
+/* Speed lost to the static bound at a node in the band, or 0 when the node is stopped:
+ * for the step statistics. */
+static inline void tally(double w_free, double fric, double weight, double mu_s, double omega_c,
+                         double damp, DsStepStats *st)
+{
+    double aw = fabs(w_free * damp);
+    st->min_abs_omega = aw < st->min_abs_omega ? aw : st->min_abs_omega;
+    if (aw > omega_c) st->kinetic_weight += weight;
+    else if (aw > mu_s * fric) st->static_weight += weight;
+}
+
+/* Inlined into its two callers so that with_stats is a constant and the plant's loop carries
+ * no statistics and vectorises. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline void step_impl(DsString *s, double omega_top, const DsInjection *inj,
+                             DsStepStats *st, const int with_stats)
 {
     static const DsInjection none = {0.0, 0.0, 0.0, 0.0};
     if (!inj) inj = &none;
@@ -322,56 +344,64 @@ void ds_string_step(DsString *s, double omega_top, const DsInjection *inj)
     double *restrict A = s->a[par];
     double *restrict B = s->b[par];
     const double *restrict F = s->fric[par];
+    const double *restrict W = s->weight[par];
     const double *restrict Ao = s->a[par ^ 1];
     const double *restrict Bo = s->b[par ^ 1];
+    if (with_stats) {
+        st->min_abs_omega = INFINITY;
+        st->kinetic_weight = st->static_weight = 0.0;
+    }
 
     /* interior nodes 1..N-1 of this parity (interfaces are overwritten below) */
+#define DS_NODE_UPDATE(AS, BS)                                                               \
+    do {                                                                                     \
+        const double as = (AS), bs = (BS);                                                   \
+        const double w0 = 0.5 * (as + bs);                                                   \
+        if (with_stats) tally(w0, F[k], W[k], mu_s, wc, damp, st);                           \
+        const double w = apply_source(w0, F[k], mu_s, mu_k, wc, damp);                       \
+        const double d = 0.5 * (as - bs);                                                    \
+        A[k] = w + d + ia;                                                                   \
+        B[k] = w - d + ib;                                                                   \
+    } while (0)
     if (par == 0) {
         /* i = 2k reads alpha of 2k-1 = Ao[k-1] and beta of 2k+1 = Bo[k] */
         const int k1 = (N - 1) / 2;
-        for (int k = 1; k <= k1; k++) {
-            double as = Ao[k - 1], bs = Bo[k];
-            double w = apply_source(0.5 * (as + bs), F[k], mu_s, mu_k, wc, damp);
-            double d = 0.5 * (as - bs);
-            A[k] = w + d + ia;
-            B[k] = w - d + ib;
-        }
+        for (int k = 1; k <= k1; k++) DS_NODE_UPDATE(Ao[k - 1], Bo[k]);
     } else {
         /* i = 2k+1 reads alpha of 2k = Ao[k] and beta of 2k+2 = Bo[k+1] */
         const int k1 = (N - 2) / 2;
-        for (int k = 0; k <= k1; k++) {
-            double as = Ao[k], bs = Bo[k + 1];
-            double w = apply_source(0.5 * (as + bs), F[k], mu_s, mu_k, wc, damp);
-            double d = 0.5 * (as - bs);
-            A[k] = w + d + ia;
-            B[k] = w - d + ib;
-        }
+        for (int k = 0; k <= k1; k++) DS_NODE_UPDATE(Ao[k], Bo[k + 1]);
     }
+#undef DS_NODE_UPDATE
 
     /* section interfaces: continuity of omega and tau */
     for (int m = 0; m < s->n_sec - 1; m++) {
         const Interface *f = &s->iface[m];
         const int i = f->node;
         if ((i & 1) != par) continue;
-        double aL = s->a[par ^ 1][(i - 1) >> 1];
-        double bR = s->b[par ^ 1][(i + 1) >> 1];
+        double aL = Ao[(i - 1) >> 1];
+        double bR = Bo[(i + 1) >> 1];
         double zs = f->ZL + f->ZR;
         double w = (f->ZL * aL + f->ZR * bR) / zs;
         double tau = f->ZL * f->ZR * (aL - bR) / zs;
+        if (with_stats) tally(w, F[i >> 1], W[i >> 1], mu_s, wc, damp, st);
         w = apply_source(w, F[i >> 1], mu_s, mu_k, wc, damp);
         s->iface_omega[m] = w;
-        A[i >> 1] = w + tau / f->ZR + ia;              /* alpha below */
+        A[i >> 1] = w + tau / f->ZR + ia;                   /* alpha below */
         B[i >> 1] = w - tau / f->ZL + ib + inj->iface_beta; /* beta above */
     }
 
     /* bit, off bottom: tau(t,L) = 0 so beta = alpha */
     if ((N & 1) == par) {
-        double w = apply_source(s->a[par ^ 1][(N - 1) >> 1], F[N >> 1], mu_s, mu_k, wc, damp);
+        double w0 = Ao[(N - 1) >> 1];
+        if (with_stats) tally(w0, F[N >> 1], W[N >> 1], mu_s, wc, damp, st);
+        double w = apply_source(w0, F[N >> 1], mu_s, mu_k, wc, damp);
         A[N >> 1] = B[N >> 1] = w + ia;
     }
 
     /* top: the node moves with the top drive; alpha(t,0) = 2*omega_td - beta(t,0) */
     if (par == 0) {
+        if (with_stats) tally(omega_top, F[0], W[0], mu_s, wc, damp, st);
         double w = apply_source(omega_top, F[0], mu_s, mu_k, wc, damp);
         double beta0 = Bo[0] + (w - omega_top) + ib;
         double alpha0 = 2.0 * omega_top - beta0 + inj->top_alpha;
@@ -382,6 +412,19 @@ void ds_string_step(DsString *s, double omega_top, const DsInjection *inj)
     }
     s->step = n;
 }
+
+void ds_string_step(DsString *s, double omega_top, const DsInjection *inj)
+{
+    step_impl(s, omega_top, inj, NULL, 0);
+}
+
+void ds_string_step_stats(DsString *s, double omega_top, const DsInjection *inj,
+                          DsStepStats *stats)
+{
+    step_impl(s, omega_top, inj, stats, 1);
+}
+
+double ds_string_coulomb_scale(const DsString *s) { return s->coulomb_scale; }
 
 void ds_string_set_friction(DsString *s, double mu_s, double mu_k)
 {

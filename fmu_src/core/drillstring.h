@@ -84,6 +84,23 @@ typedef struct DsInjection {
 /* Advance one solver step with the top-node speed omega_top at the new time level. */
 void ds_string_step(DsString *s, double omega_top, const DsInjection *inj);
 
+/* What the friction did in one step, for an adaptive observer: the smallest |omega| among the
+ * nodes updated, and the Coulomb torque per unit friction factor [N*m] of the nodes where the
+ * kinetic force acted and of those where the static bound held back a node in the band (only
+ * there does mu_s change anything). */
+typedef struct DsStepStats {
+    double min_abs_omega;
+    double kinetic_weight;
+    double static_weight;
+} DsStepStats;
+
+/* ds_string_step that also fills *stats (a little slower). */
+void ds_string_step_stats(DsString *s, double omega_top, const DsInjection *inj,
+                          DsStepStats *stats);
+
+/* Total Coulomb torque of the string per unit friction factor: sum of r_o*F_N*dx [N*m]. */
+double ds_string_coulomb_scale(const DsString *s);
+
 /* The friction factors may change between steps (adaptive observer). */
 void ds_string_set_friction(DsString *s, double mu_s, double mu_k);
 
