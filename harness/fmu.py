@@ -8,6 +8,7 @@ parameter surfaces as an :class:`FmuError` that carries the FMU's own explanatio
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import os
 import shutil
@@ -199,6 +200,39 @@ class FmuRunner:
                     out[v.name] = int(self.fmu.getInteger([v.valueReference])[0])
         return out
 
+    def parameter_values(self, exclude: Sequence[str] = ()) -> dict[str, StartValue]:
+        """Values of all ``causality="parameter"`` variables as the instance holds them now.
+
+        Call after :meth:`start` (or :meth:`run`): these are the values the run used, FMU
+        defaults and start values alike. Enumerations are given by item name, e.g.
+        ``{"normalForceModel": "gravity"}``; units are SI as in the model description.
+        """
+        groups: dict[str, list[ScalarVariable]] = {}
+        for v in self.md.modelVariables:
+            if v.causality == "parameter" and v.name not in exclude:
+                groups.setdefault(v.type, []).append(v)
+        out: dict[str, StartValue] = {}
+        getters = {
+            "Real": (self.fmu.getReal, float),
+            "Integer": (self.fmu.getInteger, int),
+            "Enumeration": (self.fmu.getInteger, int),
+            "Boolean": (self.fmu.getBoolean, bool),
+            "String": (self.fmu.getString, None),
+        }
+        for vtype, variables in groups.items():
+            getter, conv = getters[vtype]
+            raw = self._call(f"fmi2Get{vtype}(parameters)", getter, [v.valueReference for v in variables])
+            for v, value in zip(variables, raw):
+                if vtype == "String":
+                    value = value.decode("utf-8") if isinstance(value, bytes) else str(value)
+                elif vtype == "Enumeration":
+                    names = {int(i.value): i.name for i in v.declaredType.items}
+                    value = names.get(int(value), int(value))
+                else:
+                    value = conv(value)
+                out[v.name] = value
+        return out
+
     def run(
         self,
         start_values: Mapping[str, StartValue] | None = None,
@@ -260,3 +294,24 @@ def get_runner(fmu_path: str | os.PathLike | None = None) -> FmuRunner:
         runner = FmuRunner(path)
         _RUNNERS[key] = runner
     return runner
+
+
+def discard_runner(fmu_path: str | os.PathLike | None = None) -> None:
+    """Close and forget this process's cached runner (the next :func:`get_runner` makes a new one).
+
+    Use after an FMU error that may leave the instance unusable (fmi2Fatal).
+    """
+    path = Path(fmu_path) if fmu_path is not None else default_fmu()
+    runner = _RUNNERS.pop((str(path.resolve()), os.getpid()), None)
+    if runner is not None:
+        runner.close()
+
+
+@atexit.register
+def _close_runners() -> None:
+    """Free cached instances and their extracted files when the process exits."""
+    for key in [k for k in _RUNNERS if k[1] == os.getpid()]:
+        try:
+            _RUNNERS.pop(key).close()
+        except Exception:
+            pass
