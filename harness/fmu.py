@@ -254,6 +254,9 @@ class FmuRunner:
         self.start(start_values)
         vrs = [self.vr(name) for name in outputs]
         data = np.empty((n + 1, len(vrs)))
+        if inputs is None and getattr(self.fmu, "fmiCallLogger", None) is None and vrs:
+            self._run_loop(data, n, step, vrs)
+            return self._finish_run(data, n, step, outputs)
         get_real = self.fmu.getReal
         data[0] = get_real(vrs)
         input_vrs: dict[str, int] = {}
@@ -273,6 +276,9 @@ class FmuRunner:
                 )
             self._call("fmi2DoStep", self.fmu.doStep, t, step)
             data[k + 1] = get_real(vrs)
+        return self._finish_run(data, n, step, outputs)
+
+    def _finish_run(self, data: np.ndarray, n: int, step: float, outputs: Sequence[str]) -> RunOutput:
         self.time = n * step
         calc = self.calculated_parameters()
         return RunOutput(
@@ -280,6 +286,35 @@ class FmuRunner:
             values={name: data[:, j].copy() for j, name in enumerate(outputs)},
             calculated=calc,
         )
+
+    def _run_loop(self, data: np.ndarray, n: int, step: float, vrs: Sequence[int]) -> None:
+        """The stepping loop of :meth:`run` without inputs, calling the FMI functions directly.
+
+        Same calls and arguments as fmpy's wrappers (fmi2DoStep(c, k*step, step, fmi2True),
+        one fmi2GetReal per point written straight into ``data``), without their per-call
+        Python overhead; errors raise as they do through the wrappers.
+        """
+        c = self.fmu.component
+        do_step = self.fmu._functions["fmi2DoStep"]
+        get_real = self.fmu._functions["fmi2GetReal"]
+        m = len(vrs)
+        vr_arr = (ctypes.c_uint * m)(*vrs)
+        assert data.flags.c_contiguous and data.dtype == np.float64
+        base = data.ctypes.data
+        row = data.strides[0]
+        dptr = ctypes.POINTER(ctypes.c_double)
+        cast = ctypes.cast
+        log = self.log.messages
+        status = get_real(c, vr_arr, m, cast(base, dptr))
+        if status > 1:
+            raise FMICallException(function="fmi2GetReal", status=status)
+        for k in range(n):
+            mark = len(log)
+            if do_step(c, k * step, step, 1) > 1:
+                raise FmuError("fmi2DoStep", self.log.errors_since(mark))
+            status = get_real(c, vr_arr, m, cast(base + (k + 1) * row, dptr))
+            if status > 1:
+                raise FMICallException(function="fmi2GetReal", status=status)
 
 
 _RUNNERS: dict[tuple[str, int], FmuRunner] = {}
