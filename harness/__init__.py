@@ -1,0 +1,20 @@
+"""Python harness for the drill-string FMUs.
+
+The public API (lower modules; no estimator is imported from here):
+
+- :class:`Record`, :class:`GroundTruth`, :func:`load_record`, :func:`load_run`: measured time
+  series with metadata, and what only a simulation knows (``harness.record``).
+- :func:`simulate`, :func:`simulate_with_truth`: one FMU run as a Record (``harness.simulation``).
+- :func:`add_noise`, :class:`NoiseSpec`: white Gaussian noise at an SNR in dB (``harness.noise``).
+"""
+
+from .fmu import FmuError, FmuRunner, get_runner
+from .noise import NoiseSpec, add_noise, empirical_snr_db, noise_sigma
+from .record import GroundTruth, Record, load_record, load_run, load_truth, save_record
+from .simulation import simulate, simulate_with_truth
+
+__all__ = [
+    "FmuError", "FmuRunner", "GroundTruth", "NoiseSpec", "Record", "add_noise",
+    "empirical_snr_db", "get_runner", "load_record", "load_run", "load_truth", "noise_sigma",
+    "save_record", "simulate", "simulate_with_truth",
+]
