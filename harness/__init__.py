@@ -6,15 +6,18 @@ The public API (lower modules; no estimator is imported from here):
   series with metadata, and what only a simulation knows (``harness.record``).
 - :func:`simulate`, :func:`simulate_with_truth`: one FMU run as a Record (``harness.simulation``).
 - :func:`add_noise`, :class:`NoiseSpec`: white Gaussian noise at an SNR in dB (``harness.noise``).
+- :class:`CoSimulation`, :class:`FmuBlock`, :class:`PassThrough`, :class:`Connection`: the
+  co-simulation master (``harness.cosim``).
 """
 
+from .cosim import Block, Connection, CoSimulation, CosimResult, FmuBlock, PassThrough
 from .fmu import FmuError, FmuRunner, get_runner
 from .noise import NoiseSpec, add_noise, empirical_snr_db, noise_sigma
 from .record import GroundTruth, Record, load_record, load_run, load_truth, save_record
 from .simulation import simulate, simulate_with_truth
 
 __all__ = [
-    "FmuError", "FmuRunner", "GroundTruth", "NoiseSpec", "Record", "add_noise",
+    "Block", "Connection", "CoSimulation", "CosimResult", "FmuBlock", "PassThrough", "FmuError", "FmuRunner", "GroundTruth", "NoiseSpec", "Record", "add_noise",
     "empirical_snr_db", "get_runner", "load_record", "load_run", "load_truth", "noise_sigma",
     "save_record", "simulate", "simulate_with_truth",
 ]
