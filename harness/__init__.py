@@ -8,8 +8,11 @@ The public API (lower modules; no estimator is imported from here):
 - :func:`add_noise`, :class:`NoiseSpec`: white Gaussian noise at an SNR in dB (``harness.noise``).
 - :class:`CoSimulation`, :class:`FmuBlock`, :class:`PassThrough`, :class:`Connection`: the
   co-simulation master (``harness.cosim``).
+- :class:`CampaignSpec`, :func:`run_campaign`: campaigns on dask.distributed
+  (``harness.campaign``).
 """
 
+from .campaign import Campaign, CampaignSpec, CampaignSummary, RandomSampling, run_campaign
 from .cosim import Block, Connection, CoSimulation, CosimResult, FmuBlock, PassThrough
 from .fmu import FmuError, FmuRunner, get_runner
 from .noise import NoiseSpec, add_noise, empirical_snr_db, noise_sigma
@@ -17,7 +20,9 @@ from .record import GroundTruth, Record, load_record, load_run, load_truth, save
 from .simulation import simulate, simulate_with_truth
 
 __all__ = [
-    "Block", "Connection", "CoSimulation", "CosimResult", "FmuBlock", "PassThrough", "FmuError", "FmuRunner", "GroundTruth", "NoiseSpec", "Record", "add_noise",
-    "empirical_snr_db", "get_runner", "load_record", "load_run", "load_truth", "noise_sigma",
-    "save_record", "simulate", "simulate_with_truth",
+    "Block", "Campaign", "CampaignSpec", "CampaignSummary", "Connection", "CoSimulation",
+    "CosimResult", "FmuBlock", "FmuError", "FmuRunner", "GroundTruth", "NoiseSpec",
+    "PassThrough", "RandomSampling", "Record", "add_noise", "empirical_snr_db", "get_runner",
+    "load_record", "load_run", "load_truth", "noise_sigma", "run_campaign", "save_record",
+    "simulate", "simulate_with_truth",
 ]

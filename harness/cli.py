@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -81,6 +82,92 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+EXAMPLE_SPEC = {
+    "name": "ds1-small",
+    "description": "DS1-like sample: mu_s, f_rat = mu_k/mu_s and bit depth drawn at random; 10 dB noise",
+    "fixed": {"omega_c": 1.4660765716752366},
+    "random": {
+        "n": 20,
+        "seed": 1,
+        "ranges": {"mu_s": [0.2, 0.83], "f_rat": [0.2, 0.65], "bitDepth": [2500.0, 2770.0]},
+    },
+    "seeds": [0],
+    "noise": {"snr_db": 10.0},
+    "stop_time": 120.0,
+    "sample_rate": 100.0,
+}
+
+CAMPAIGN_EPILOG = """\
+spec file (JSON, or TOML with the same keys); SI units throughout:
+  name         campaign name (required)
+  fmu          FMU file (default dist/DrillString.fmu; relative to the spec file)
+  fixed        start values common to all runs, e.g. {"bitDepth": 2500.0}
+  grid         {name: [values, ...]}: full factorial of the lists
+  random       {"n": N, "seed": S, "ranges": {name: [low, high]}, "method": "uniform"|"lhs"}
+               (grid and random combine as a product)
+  f_rat        in grid or ranges: mu_k = f_rat * mu_s for each run
+  noise        {"snr_db": 10} or {"snr_db": {"tau_m": 10, "omega_td": 10, "tau_surface": 20}};
+               omit for noise-free records
+  seeds        noise seeds, a list or a count (75 means 0..74); each point runs once per seed
+  stop_time    record length [s] (120);  sample_rate  [Hz] (100);  tau_surface  true/false
+
+output folder:
+  DIR/spec.json        the spec, DIR/runs/<id>.npz one per finished run (Record + ground truth),
+  DIR/failed/<id>.json one per failed run (with the FMU's error message), DIR/summary.json.
+  Running the same command again resumes: runs already in DIR are skipped.
+
+exit status: 0 all runs done, 3 some runs failed or are still pending, 1 error.
+
+example:
+  python -m harness campaign --example > ds1-small.json
+  python -m harness campaign ds1-small.json --out out/ds1-small --workers 2
+"""
+
+
+def cmd_campaign(args: argparse.Namespace) -> int:
+    from .campaign import CampaignSpec, SpecMismatch, run_campaign
+
+    if args.example:
+        print(json.dumps(EXAMPLE_SPEC, indent=2))
+        return 0
+    if args.spec is None or args.out is None:
+        print("error: give a spec file and --out DIR (or --example for a template)", file=sys.stderr)
+        return 1
+    try:
+        spec = CampaignSpec.load(args.spec)
+    except (OSError, ValueError, KeyError) as exc:
+        print(f"error: {args.spec}: {exc}", file=sys.stderr)
+        return 1
+    if args.workers is not None and args.workers < 0:
+        print("error: --workers must be >= 0", file=sys.stderr)
+        return 1
+    try:
+        summary = run_campaign(
+            spec, args.out, workers=args.workers, scheduler=args.scheduler,
+            serial=args.workers == 0, progress=not args.no_progress, max_runs=args.limit,
+            retry_failed=args.retry_failed, force=args.force, batch_size=args.batch_size,
+        )
+    except (SpecMismatch, FileNotFoundError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    where = f"{summary.workers} workers" if summary.workers else "serial"
+    print(
+        f"campaign {summary.name}: {summary.n_runs} runs: {summary.n_done} done, "
+        f"{summary.n_failed} failed, {summary.n_pending} pending"
+    )
+    print(
+        f"this session: {summary.session_ok} ok, {summary.session_failed} failed, "
+        f"{summary.skipped} already there; {summary.elapsed:.1f} s "
+        f"({summary.runs_per_minute:.0f} runs/min, {where})"
+    )
+    for f in summary.failures[:20]:
+        print(f"  failed {f['id']}: {f['error']}")
+    if len(summary.failures) > 20:
+        print(f"  ... and {len(summary.failures) - 20} more (see {args.out}/summary.json)")
+    print(f"results in {args.out}/runs, summary in {args.out}/summary.json")
+    return 0 if summary.n_failed == 0 and summary.n_pending == 0 else 3
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m harness",
@@ -103,6 +190,36 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", default="out/simulate", help="output folder (out/simulate)")
     s.add_argument("--fmu", default=None, help="FMU file (dist/DrillString.fmu)")
     s.set_defaults(func=cmd_simulate)
+
+    c = sub.add_parser(
+        "campaign",
+        help="run many simulations from a spec file (grid / random sampling, noise, seeds) on dask",
+        description=(
+            "Run every run of a campaign spec and write one file per run into DIR;\n"
+            "re-running resumes. Runs go to a local dask cluster (one worker process per\n"
+            "core) unless --workers 0 (serial, in this process) or --scheduler ADDR."
+        ),
+        epilog=CAMPAIGN_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    c.add_argument("spec", nargs="?", help="campaign spec file (.json or .toml)")
+    c.add_argument("--out", metavar="DIR", help="output folder (created; resumed if it exists)")
+    c.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="local worker processes (default: one per core; 0: serial, no dask)")
+    c.add_argument("--scheduler", metavar="ADDR", default=None,
+                   help="address of a running dask scheduler, e.g. tcp://10.0.0.5:8786 "
+                        "(its workers need this project installed and the FMU at the same path)")
+    c.add_argument("--limit", type=int, default=None, metavar="N",
+                   help="run at most N pending runs now (the rest wait for a re-run)")
+    c.add_argument("--retry-failed", action="store_true",
+                   help="re-run runs recorded as failed (by default they are skipped)")
+    c.add_argument("--force", action="store_true",
+                   help="continue in DIR although its spec.json differs (runs match by id)")
+    c.add_argument("--batch-size", type=int, default=None, metavar="N",
+                   help="parameter points per dask task (default: automatic, at most 4)")
+    c.add_argument("--no-progress", action="store_true", help="no progress bar")
+    c.add_argument("--example", action="store_true", help="print an example spec and exit")
+    c.set_defaults(func=cmd_campaign)
     return p
 
 

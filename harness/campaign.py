@@ -1,0 +1,736 @@
+"""Campaigns: many FMU runs from a declarative spec, on dask.distributed or serially.
+
+A :class:`CampaignSpec` (a JSON or TOML file) names the runs: fixed start values, a parameter
+grid (full factorial) and/or random sampling from ranges, noise settings, noise seeds, record
+length and sample rate. :func:`run_campaign` runs them and writes, in the output folder::
+
+    DIR/spec.json             the spec (canonical JSON), saved before the first run
+    DIR/runs/<id>.npz         one file per finished run: Record + GroundTruth (harness.record format)
+    DIR/failed/<id>.json      one file per failed run: its parameters and the error message
+    DIR/summary.json          counts, rate, FMU GUID, project version, the list of failures
+
+Each run has a stable id ``<index>-<hash>``: its position in the spec's run list and a hash of
+everything that determines its result (start values, sampled point, seed, noise, length, rate).
+A finished run is written (to a temporary name, then renamed) as soon as the client receives it;
+running the same spec into the same folder again skips the runs already there.
+
+Workers: a LocalCluster with one single-threaded worker process per core by default, or an
+existing scheduler. Each worker process loads the FMU once (:func:`harness.fmu.get_runner`)
+and loops over its runs (reset, set start values, simulate). Runs go to workers in small
+batches; runs that share a parameter point (several noise seeds) share one simulation.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import os
+import time
+import traceback
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Callable, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from .fmu import FmuError, StartValue, default_fmu, discard_runner, get_runner
+from .noise import NoiseSpec, channel_key
+from .record import PROJECT_VERSION, GroundTruth, Record, atomic_write_bytes, save_record, to_json
+from .simulation import sample_step, simulate_with_truth
+
+#: Sampled pseudo-parameter: the friction ratio f_rat = mu_k / mu_s (mu_k = f_rat * mu_s).
+F_RAT = "f_rat"
+SPEC_KEYS = {
+    "name", "description", "fmu", "fixed", "grid", "random", "seeds", "noise", "stop_time",
+    "sample_rate", "tau_surface",
+}
+
+
+@dataclass(frozen=True)
+class RandomSampling:
+    """``n`` points drawn from ``ranges`` {name: [low, high]} (SI units).
+
+    ``method`` "uniform": each name is drawn independently from a generator seeded by
+    (seed, name), so adding a range or raising n keeps the points already drawn.
+    ``method`` "lhs": a Latin hypercube over the names in sorted order (scipy.stats.qmc).
+    """
+
+    n: int
+    ranges: dict[str, tuple[float, float]]
+    seed: int = 0
+    method: str = "uniform"
+
+    def __post_init__(self) -> None:
+        if self.n < 1:
+            raise ValueError(f"random.n must be at least 1, got {self.n}")
+        if self.method not in ("uniform", "lhs"):
+            raise ValueError(f"random.method must be 'uniform' or 'lhs', got {self.method!r}")
+        for name, (lo, hi) in self.ranges.items():
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+                raise ValueError(f"random.ranges.{name}: need finite low <= high, got [{lo}, {hi}]")
+
+    def points(self) -> list[dict[str, float]]:
+        names = sorted(self.ranges)
+        if self.method == "lhs":
+            from scipy.stats import qmc
+
+            u = qmc.LatinHypercube(d=len(names), seed=self.seed).random(self.n)
+            cols = {name: u[:, j] for j, name in enumerate(names)}
+        else:
+            cols = {
+                name: np.random.default_rng([self.seed, channel_key(name)]).random(self.n)
+                for name in names
+            }
+        out: list[dict[str, float]] = []
+        for i in range(self.n):
+            p = {}
+            for name in names:
+                lo, hi = self.ranges[name]
+                p[name] = float(lo + (hi - lo) * cols[name][i])
+            out.append(p)
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"n": self.n, "seed": self.seed, "method": self.method,
+                "ranges": {k: [lo, hi] for k, (lo, hi) in sorted(self.ranges.items())}}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "RandomSampling":
+        unknown = set(data) - {"n", "seed", "method", "ranges"}
+        if unknown:
+            raise ValueError(f"random: unknown key(s) {sorted(unknown)}; expected n, ranges, seed, method")
+        ranges = {}
+        for k, v in dict(data.get("ranges", {})).items():
+            if not isinstance(v, Sequence) or len(v) != 2:
+                raise ValueError(f"random.ranges.{k}: expected [low, high], got {v!r}")
+            ranges[str(k)] = (float(v[0]), float(v[1]))
+        if not ranges:
+            raise ValueError("random.ranges is empty: give {name: [low, high], ...}")
+        return cls(n=int(data["n"]), ranges=ranges, seed=int(data.get("seed", 0)),
+                   method=str(data.get("method", "uniform")))
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a campaign: what to simulate and how to name it."""
+
+    index: int
+    id: str
+    start_values: dict[str, StartValue]
+    point: dict[str, StartValue]
+    seed: int | None
+    noise: NoiseSpec | None
+    stop_time: float
+    sample_rate: float
+    tau_surface: bool
+    campaign: str
+
+    @property
+    def simulation_key(self) -> str:
+        """Runs with the same key share one (noise-free) simulation."""
+        return to_json([self.start_values, self.stop_time, self.sample_rate, self.tau_surface],
+                       sort_keys=True)
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            "id": self.id, "index": self.index, "campaign": self.campaign,
+            "start_values": self.start_values, "point": self.point, "seed": self.seed,
+            "noise": self.noise.to_dict() if self.noise else None,
+            "stop_time": self.stop_time, "sample_rate": self.sample_rate,
+        }
+
+
+@dataclass
+class CampaignSpec:
+    """A campaign, as written in its spec file (JSON or TOML; see docs/harness.md).
+
+    Attributes
+    ----------
+    name : str
+        Campaign name (also the progress bar's label).
+    fmu : str or None
+        FMU file; None means ``dist/DrillString.fmu``. A relative path is taken from the spec
+        file's folder when loaded from a file, else from the current directory.
+    fixed : dict
+        Start values common to every run (SI units).
+    grid : dict
+        {name: [values]}: the full factorial of these lists.
+    random : RandomSampling or None
+        Random points; combined with the grid as a full product (grid outer, samples inner).
+    seeds : list of int
+        Noise seeds; every point is run once per seed (one run per point without noise).
+    noise : NoiseSpec or None
+        SNR [dB] per channel; None for noise-free records.
+    stop_time : float
+        Record length [s].
+    sample_rate : float
+        Samples per second [Hz].
+    tau_surface : bool
+        Record the surface torque channel.
+
+    The name ``f_rat`` in the grid or the ranges is the ratio mu_k / mu_s: each run gets
+    ``mu_k = f_rat * mu_s`` (mu_s from the same point or from ``fixed``).
+    """
+
+    name: str
+    fmu: str | None = None
+    fixed: dict[str, StartValue] = field(default_factory=dict)
+    grid: dict[str, list[StartValue]] = field(default_factory=dict)
+    random: RandomSampling | None = None
+    seeds: list[int] = field(default_factory=lambda: [0])
+    noise: NoiseSpec | None = None
+    stop_time: float = 120.0
+    sample_rate: float = 100.0
+    tau_surface: bool = True
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.name or any(c in self.name for c in "/\\"):
+            raise ValueError(f"name must be non-empty and contain no slash, got {self.name!r}")
+        if not self.seeds:
+            raise ValueError("seeds is empty: give at least one noise seed, e.g. [0]")
+        if len(set(self.seeds)) != len(self.seeds):
+            raise ValueError(f"seeds must be distinct, got {self.seeds}")
+        for s in self.seeds:
+            if isinstance(s, bool) or not isinstance(s, int) or s < 0:
+                raise ValueError(f"seeds must be non-negative integers, got {s!r}")
+        for k, v in self.grid.items():
+            if not isinstance(v, list) or not v:
+                raise ValueError(f"grid.{k}: expected a non-empty list of values, got {v!r}")
+        varied = set(self.grid) | (set(self.random.ranges) if self.random else set())
+        both = set(self.grid) & (set(self.random.ranges) if self.random else set())
+        if both:
+            raise ValueError(f"{sorted(both)} appear in both grid and random.ranges")
+        if F_RAT in self.fixed:
+            raise ValueError("f_rat belongs in grid or random.ranges; in fixed, set mu_k directly")
+        if F_RAT in varied:
+            if "mu_k" in varied or "mu_k" in self.fixed:
+                raise ValueError("f_rat sets mu_k = f_rat * mu_s: do not also give mu_k")
+            if "mu_s" not in varied and "mu_s" not in self.fixed:
+                raise ValueError("f_rat sets mu_k = f_rat * mu_s: give mu_s (fixed, grid or random)")
+        sample_step(self.stop_time, self.sample_rate)
+
+    # ---- the runs -------------------------------------------------------------------------
+    def points(self) -> list[dict[str, StartValue]]:
+        """The parameter points: grid (full factorial) x random samples."""
+        names = list(self.grid)
+        grid_pts = [dict(zip(names, combo)) for combo in itertools.product(*self.grid.values())]
+        rand_pts = self.random.points() if self.random else [{}]
+        return [{**g, **r} for g in grid_pts for r in rand_pts]
+
+    def runs(self) -> list[RunSpec]:
+        """Every run in order: points (outer) x seeds (inner)."""
+        pts = self.points()
+        seeds: list[int | None] = list(self.seeds) if self.noise is not None else [None]
+        total = len(pts) * len(seeds)
+        width = max(5, len(str(total - 1)))
+        out: list[RunSpec] = []
+        for i, (p, s) in enumerate(itertools.product(pts, seeds)):
+            start = {**self.fixed, **p}
+            if F_RAT in start:
+                start["mu_k"] = float(start.pop(F_RAT)) * float(start["mu_s"])
+            content = {
+                "start_values": start, "point": p, "seed": s,
+                "noise": self.noise.to_dict() if self.noise else None,
+                "stop_time": self.stop_time, "sample_rate": self.sample_rate,
+                "tau_surface": self.tau_surface,
+            }
+            digest = hashlib.sha256(to_json(content, sort_keys=True).encode()).hexdigest()[:10]
+            out.append(RunSpec(
+                index=i, id=f"{i:0{width}d}-{digest}", start_values=start, point=p, seed=s,
+                noise=self.noise, stop_time=self.stop_time, sample_rate=self.sample_rate,
+                tau_surface=self.tau_surface, campaign=self.name,
+            ))
+        return out
+
+    def fmu_path(self, base: str | os.PathLike | None = None) -> Path:
+        """The FMU file (absolute)."""
+        if self.fmu is None:
+            return default_fmu()
+        p = Path(self.fmu)
+        if not p.is_absolute():
+            p = Path(base or os.getcwd()) / p
+        return p.resolve()
+
+    # ---- (de)serialisation ----------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "description": self.description,
+            "fmu": self.fmu,
+            "fixed": self.fixed,
+            "grid": self.grid,
+            "random": self.random.to_dict() if self.random else None,
+            "seeds": list(self.seeds),
+            "noise": self.noise.to_dict() if self.noise else None,
+            "stop_time": self.stop_time,
+            "sample_rate": self.sample_rate,
+            "tau_surface": self.tau_surface,
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "CampaignSpec":
+        unknown = set(data) - SPEC_KEYS
+        if unknown:
+            raise ValueError(f"campaign spec: unknown key(s) {sorted(unknown)}; known: {sorted(SPEC_KEYS)}")
+        if "name" not in data:
+            raise ValueError("campaign spec: 'name' is required")
+        seeds = data.get("seeds", [0])
+        if isinstance(seeds, int) and not isinstance(seeds, bool):
+            seeds = list(range(seeds))  # "seeds": 75 means seeds 0..74
+        rnd = data.get("random")
+        noise = data.get("noise")
+        return cls(
+            name=str(data["name"]),
+            description=str(data.get("description", "")),
+            fmu=data.get("fmu"),
+            fixed=dict(data.get("fixed", {})),
+            grid={str(k): list(v) if isinstance(v, (list, tuple)) else v
+                  for k, v in dict(data.get("grid", {})).items()},
+            random=RandomSampling.from_dict(rnd) if rnd else None,
+            seeds=list(seeds),
+            noise=NoiseSpec.from_dict(noise) if noise else None,
+            stop_time=float(data.get("stop_time", 120.0)),
+            sample_rate=float(data.get("sample_rate", 100.0)),
+            tau_surface=bool(data.get("tau_surface", True)),
+        )
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> "CampaignSpec":
+        """Read a spec from a ``.json`` or ``.toml`` file; a relative ``fmu`` becomes absolute
+        (taken from the spec file's folder)."""
+        path = Path(path)
+        text = path.read_text()
+        if path.suffix.lower() == ".toml":
+            import tomllib
+
+            data = tomllib.loads(text)
+        else:
+            data = json.loads(text)
+        spec = cls.from_dict(data)
+        if spec.fmu is not None and not Path(spec.fmu).is_absolute():
+            spec.fmu = str((path.parent / spec.fmu).resolve())
+        return spec
+
+    def save(self, path: str | os.PathLike) -> Path:
+        text = to_json(self.to_dict(), indent=2, sort_keys=True) + "\n"
+        return atomic_write_bytes(Path(path), lambda f: f.write(text.encode()))
+
+
+# ---- worker side ------------------------------------------------------------------------------
+@dataclass
+class RunResult:
+    """The outcome of one run, as sent back from a worker."""
+
+    id: str
+    ok: bool
+    record: Record | None = None
+    truth: GroundTruth | None = None
+    error: str | None = None
+    error_type: str | None = None
+    fmu_messages: list[str] = field(default_factory=list)
+    traceback: str | None = None
+    elapsed: float = 0.0
+    worker_pid: int = 0
+
+
+def execute_runs(fmu_path: str, runs: Sequence[RunSpec]) -> list[RunResult]:
+    """Run a batch in this process (a dask worker, or the client in serial mode).
+
+    The process's cached runner is used (the FMU is loaded once per process); runs of the same
+    parameter point share one simulation. An exception in one run is caught and returned as a
+    failed :class:`RunResult`; the batch goes on.
+    """
+    results: list[RunResult] = []
+    cache_key: str | None = None
+    cached: tuple[Record, GroundTruth] | None = None
+    for run in runs:
+        t0 = time.perf_counter()
+        try:
+            if run.simulation_key != cache_key:
+                cache_key, cached = None, None
+                rec, truth = simulate_with_truth(
+                    run.start_values, run.stop_time, run.sample_rate, fmu=get_runner(fmu_path),
+                    tau_surface=run.tau_surface,
+                )
+                cache_key, cached = run.simulation_key, (rec, truth)
+            assert cached is not None
+            rec, truth = cached
+            meta = {"campaign": run.campaign, "run_id": run.id, "index": run.index,
+                    "point": run.point}
+            if run.noise is not None and run.seed is not None:
+                noisy = run.noise.apply(rec, run.seed)
+                truth = GroundTruth(truth.time, truth.omega_bit, truth.min_omega,
+                                    truth.stuck_fraction,
+                                    clean={c: rec.channel(c) for c in noisy.noise["snr_db"]})
+                rec = noisy
+            rec = replace(rec, meta={**rec.meta, **meta})
+            results.append(RunResult(run.id, True, rec, truth, elapsed=time.perf_counter() - t0,
+                                     worker_pid=os.getpid()))
+        except Exception as exc:  # a failing run is recorded; the batch goes on
+            results.append(RunResult(
+                run.id, False, error=str(exc), error_type=type(exc).__name__,
+                fmu_messages=list(getattr(exc, "messages", [])),
+                traceback=None if isinstance(exc, FmuError) else traceback.format_exc(),
+                elapsed=time.perf_counter() - t0, worker_pid=os.getpid(),
+            ))
+            if isinstance(exc, FmuError):
+                discard_runner(fmu_path)  # a fresh instance for the next run, whatever state this left
+    return results
+
+
+def make_batches(runs: Sequence[RunSpec], batch_size: int, seeds_per_batch: int = 32) -> list[list[RunSpec]]:
+    """Group runs for the workers: up to ``batch_size`` distinct points per batch; the runs of
+    one point (its seeds) stay together, up to ``seeds_per_batch`` per batch."""
+    groups: list[list[RunSpec]] = []
+    for _, grp in itertools.groupby(runs, key=lambda r: r.simulation_key):
+        g = list(grp)
+        groups.extend(g[i:i + seeds_per_batch] for i in range(0, len(g), seeds_per_batch))
+    batches: list[list[RunSpec]] = []
+    current: list[RunSpec] = []
+    for g in groups:
+        if len(g) > 1:
+            batches.append(g)
+            continue
+        current.extend(g)
+        if len(current) >= batch_size:
+            batches.append(current)
+            current = []
+    if current:
+        batches.append(current)
+    return batches
+
+
+# ---- client side ------------------------------------------------------------------------------
+@dataclass
+class CampaignSummary:
+    """Counts over the whole campaign and over this session, and the failures."""
+
+    name: str
+    out_dir: Path
+    n_runs: int
+    n_done: int
+    n_failed: int
+    n_pending: int
+    session_ok: int
+    session_failed: int
+    skipped: int
+    elapsed: float
+    runs_per_minute: float
+    workers: int
+    fmu: str
+    fmu_guid: str
+    version: str | None
+    failures: list[dict[str, Any]]
+
+    def to_dict(self) -> dict[str, Any]:
+        d = dict(self.__dict__)
+        d["out_dir"] = str(self.out_dir)
+        return d
+
+
+class SpecMismatch(RuntimeError):
+    """The output folder holds a different campaign's spec."""
+
+
+def _fmu_guid(path: Path) -> str:
+    from fmpy import read_model_description
+
+    return read_model_description(str(path)).guid
+
+
+def _check_names(spec: CampaignSpec, path: Path) -> None:
+    from fmpy import read_model_description
+
+    md = read_model_description(str(path))
+    settable = {v.name for v in md.modelVariables if v.causality in ("parameter", "input")}
+    names = set(spec.fixed) | set(spec.grid) | (set(spec.random.ranges) if spec.random else set())
+    bad = sorted(n for n in names - {F_RAT} if n not in settable)
+    if bad:
+        raise ValueError(f"{md.modelName} has no parameter or input named {bad}")
+
+
+def _run_path(out: Path, run_id: str) -> Path:
+    return out / "runs" / f"{run_id}.npz"
+
+
+def _fail_path(out: Path, run_id: str) -> Path:
+    return out / "failed" / f"{run_id}.json"
+
+
+def _write_failure(out: Path, run: RunSpec, res: RunResult) -> None:
+    doc = {**run.describe(), "error": res.error, "error_type": res.error_type,
+           "fmu_messages": res.fmu_messages, "traceback": res.traceback,
+           "elapsed": res.elapsed, "worker_pid": res.worker_pid}
+    text = to_json(doc, indent=2) + "\n"
+    atomic_write_bytes(_fail_path(out, run.id), lambda f: f.write(text.encode()))
+
+
+class _Progress:
+    def __init__(self, total: int, name: str, enabled: bool):
+        self.ok = 0
+        self.failed = 0
+        self.t0 = time.perf_counter()
+        self.bar = None
+        if enabled:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, desc=name, unit="run", dynamic_ncols=True)
+
+    def update(self, ok: bool) -> None:
+        if ok:
+            self.ok += 1
+        else:
+            self.failed += 1
+        if self.bar is not None:
+            minutes = (time.perf_counter() - self.t0) / 60.0
+            rate = (self.ok + self.failed) / minutes if minutes > 0 else 0.0
+            self.bar.set_postfix_str(f"done {self.ok}, failed {self.failed}, {rate:.0f} runs/min",
+                                     refresh=False)
+            self.bar.update(1)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def run_campaign(
+    spec: CampaignSpec | str | os.PathLike,
+    out_dir: str | os.PathLike,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    client: Any = None,
+    serial: bool = False,
+    progress: bool = True,
+    max_runs: int | None = None,
+    retry_failed: bool = False,
+    force: bool = False,
+    batch_size: int | None = None,
+    on_result: Callable[[RunResult], None] | None = None,
+) -> CampaignSummary:
+    """Run a campaign into ``out_dir``; resume what a previous call left undone.
+
+    Parameters
+    ----------
+    spec : CampaignSpec or path
+        The campaign (a path is read with :meth:`CampaignSpec.load`).
+    out_dir : path
+        Output folder (layout in the module docstring).
+    workers : int, optional
+        Worker processes of the LocalCluster (default: one per core); 0 means serial.
+    scheduler : str, optional
+        Address of an existing dask scheduler (e.g. ``tcp://10.0.0.5:8786``) instead of a
+        LocalCluster; its workers need this project installed and the FMU at the same path.
+    client : distributed.Client, optional
+        Use this client (its cluster is left running).
+    serial : bool
+        Run in this process, without dask (same code path for the results).
+    progress : bool
+        Show a tqdm progress bar (runs done, failed, rate).
+    max_runs : int, optional
+        Run at most this many of the pending runs now (the rest stay pending for a re-run).
+    retry_failed : bool
+        Also re-run runs recorded as failed (by default they count as done).
+    force : bool
+        Continue in a folder whose spec.json differs from ``spec`` (runs are matched by id, and
+        an id changes whenever its run's content does; the old spec.json is replaced).
+    batch_size : int, optional
+        Distinct parameter points per task (default: a few, scaled to the work per worker).
+    on_result : callable, optional
+        Called in the client with each :class:`RunResult` after it is written.
+
+    Returns
+    -------
+    CampaignSummary
+        Also written to ``out_dir/summary.json``.
+    """
+    if not isinstance(spec, CampaignSpec):
+        spec = CampaignSpec.load(spec)
+    out = Path(out_dir)
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    (out / "failed").mkdir(parents=True, exist_ok=True)
+    for stale in itertools.chain((out / "runs").glob(".*.tmp"), (out / "failed").glob(".*.tmp")):
+        stale.unlink(missing_ok=True)
+
+    spec_file = out / "spec.json"
+    new_text = to_json(spec.to_dict(), sort_keys=True)
+    if spec_file.exists() and not force:
+        old = json.loads(spec_file.read_text())
+        if to_json(old, sort_keys=True) != new_text:
+            raise SpecMismatch(
+                f"{out} holds a different campaign (its spec.json differs from this spec); "
+                "use another --out folder, or --force to continue here"
+            )
+    spec.save(spec_file)
+
+    fmu_path = spec.fmu_path()
+    if not fmu_path.exists():
+        raise FileNotFoundError(f"FMU {fmu_path} does not exist (run ./build.sh?)")
+    _check_names(spec, fmu_path)
+    guid = _fmu_guid(fmu_path)
+
+    runs = spec.runs()
+    by_id = {r.id: r for r in runs}
+    done = {p.stem for p in (out / "runs").glob("*.npz")}
+    failed_before = {p.stem for p in (out / "failed").glob("*.json")}
+    todo = [r for r in runs if r.id not in done and (retry_failed or r.id not in failed_before)]
+    skipped = len(runs) - len(todo)
+    if max_runs is not None:
+        todo = todo[:max(0, max_runs)]
+
+    prog = _Progress(len(todo), spec.name, progress and bool(todo))
+    t0 = time.perf_counter()
+
+    def handle(res: RunResult) -> None:
+        run = by_id[res.id]
+        if res.ok:
+            assert res.record is not None
+            save_record(_run_path(out, res.id), res.record, res.truth)
+            _fail_path(out, res.id).unlink(missing_ok=True)
+        else:
+            _write_failure(out, run, res)
+        prog.update(res.ok)
+        if on_result is not None:
+            on_result(res)
+
+    n_workers = 0
+    try:
+        if serial or workers == 0:
+            for batch in make_batches(todo, batch_size or 1):
+                for res in execute_runs(str(fmu_path), batch):
+                    handle(res)
+        elif todo:
+            n_workers = _run_distributed(
+                todo, str(fmu_path), handle, workers=workers, scheduler=scheduler,
+                client=client, batch_size=batch_size,
+            )
+    finally:
+        prog.close()
+    elapsed = time.perf_counter() - t0
+
+    summary = _summarise(spec, out, runs, prog, skipped, elapsed, n_workers, fmu_path, guid)
+    text = to_json(summary.to_dict(), indent=2) + "\n"
+    atomic_write_bytes(out / "summary.json", lambda f: f.write(text.encode()))
+    return summary
+
+
+def _run_distributed(
+    todo: Sequence[RunSpec], fmu_path: str, handle: Callable[[RunResult], None], *,
+    workers: int | None, scheduler: str | None, client: Any, batch_size: int | None,
+) -> int:
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    own_client = client is None
+    if own_client:
+        if scheduler:
+            client = Client(scheduler)
+        else:
+            n = workers if workers is not None else (os.cpu_count() or 1)
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+            client = Client(cluster)
+    try:
+        n_workers = max(1, len(client.scheduler_info()["workers"]))
+        if batch_size is None:
+            # a few batches per worker for balance, at most 4 points per task
+            batch_size = max(1, min(4, math.ceil(len(todo) / (4 * n_workers))))
+        batches = make_batches(todo, batch_size)
+        futures = {client.submit(execute_runs, fmu_path, b, pure=False): b for b in batches}
+        for fut in as_completed(list(futures)):
+            batch = futures.pop(fut)
+            try:
+                results = fut.result()
+            except Exception as exc:  # the worker died, or the task could not run
+                results = [RunResult(r.id, False, error=f"task failed: {exc}",
+                                     error_type=type(exc).__name__) for r in batch]
+            for res in results:
+                handle(res)
+            fut.release()
+        return n_workers
+    finally:
+        if own_client:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def _summarise(spec: CampaignSpec, out: Path, runs: Sequence[RunSpec], prog: _Progress,
+               skipped: int, elapsed: float, n_workers: int, fmu_path: Path,
+               guid: str) -> CampaignSummary:
+    ids = [r.id for r in runs]
+    done = {p.stem for p in (out / "runs").glob("*.npz")}
+    failed_files = {p.stem: p for p in (out / "failed").glob("*.json")}
+    failures = []
+    for rid in ids:
+        if rid in failed_files and rid not in done:
+            doc = json.loads(failed_files[rid].read_text())
+            failures.append({"id": rid, "error": doc.get("error"),
+                             "start_values": doc.get("start_values")})
+    n_done = sum(1 for r in ids if r in done)
+    session = prog.ok + prog.failed
+    return CampaignSummary(
+        name=spec.name, out_dir=out, n_runs=len(ids), n_done=n_done, n_failed=len(failures),
+        n_pending=len(ids) - n_done - len(failures), session_ok=prog.ok,
+        session_failed=prog.failed, skipped=skipped, elapsed=elapsed,
+        runs_per_minute=60.0 * session / elapsed if elapsed > 0 and session else 0.0,
+        workers=n_workers, fmu=str(fmu_path), fmu_guid=guid, version=PROJECT_VERSION,
+        failures=failures,
+    )
+
+
+def completed_runs(out_dir: str | os.PathLike) -> list[Path]:
+    """The run files of a campaign folder, in id order."""
+    return sorted((Path(out_dir) / "runs").glob("*.npz"))
+
+
+def iter_records(out_dir: str | os.PathLike) -> Iterable[tuple[Record, GroundTruth | None]]:
+    """(record, truth) of every finished run of a campaign folder, in id order."""
+    from .record import load_run
+
+    for p in completed_runs(out_dir):
+        yield load_run(p)
+
+
+class Campaign:
+    """A spec bound to its output folder: run it, see what is pending, read its results.
+
+    Example::
+
+        c = Campaign(CampaignSpec.load("ds1.json"), "out/ds1")
+        c.run(workers=2)
+        for record, truth in c.records():
+            ...
+    """
+
+    def __init__(self, spec: CampaignSpec | str | os.PathLike, out_dir: str | os.PathLike):
+        self.spec = spec if isinstance(spec, CampaignSpec) else CampaignSpec.load(spec)
+        self.out_dir = Path(out_dir)
+
+    def run(self, **kwargs: Any) -> CampaignSummary:
+        """:func:`run_campaign` with this spec and folder (same keyword arguments)."""
+        return run_campaign(self.spec, self.out_dir, **kwargs)
+
+    def pending(self) -> list[RunSpec]:
+        """Runs with neither a result nor a recorded failure."""
+        have = {p.stem for p in (self.out_dir / "runs").glob("*.npz")}
+        have |= {p.stem for p in (self.out_dir / "failed").glob("*.json")}
+        return [r for r in self.spec.runs() if r.id not in have]
+
+    def failures(self) -> dict[str, dict[str, Any]]:
+        """Recorded failures of this spec's runs: id -> the failure document."""
+        ids = {r.id for r in self.spec.runs()}
+        return {p.stem: json.loads(p.read_text())
+                for p in sorted((self.out_dir / "failed").glob("*.json")) if p.stem in ids}
+
+    def records(self) -> Iterable[tuple[Record, GroundTruth | None]]:
+        """(record, truth) of this spec's finished runs, in run order."""
+        from .record import load_run
+
+        for r in self.spec.runs():
+            p = _run_path(self.out_dir, r.id)
+            if p.exists():
+                yield load_run(p)
