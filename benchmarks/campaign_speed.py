@@ -31,7 +31,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from harness.campaign import CampaignSpec, run_campaign  # noqa: E402
+from harness.campaign import CampaignSpec, local_cluster, run_campaign  # noqa: E402
 from harness.fmu import default_fmu, get_runner  # noqa: E402
 
 
@@ -61,7 +61,7 @@ def main() -> int:
     ap.add_argument("--json", default=None, help="also write the figures to this JSON file")
     args = ap.parse_args()
 
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     fmu = str(default_fmu())
     serial_rates: list[float] = []
@@ -70,8 +70,7 @@ def main() -> int:
     with tempfile.TemporaryDirectory(prefix="campaign_speed_") as tmp:
         get_runner(fmu)  # load once, as a campaign's worker does before its first run
         t0 = time.perf_counter()
-        cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
+        cluster = local_cluster(args.workers)  # the cluster run_campaign makes by default
         client = Client(cluster)
         client.run(load_fmu, fmu)  # each worker loads the FMU once
         startup = time.perf_counter() - t0

@@ -617,11 +617,28 @@ def run_campaign(
     return summary
 
 
+def local_cluster(workers: int | None = None) -> Any:
+    """A dask LocalCluster for campaigns: ``workers`` single-threaded worker processes (default
+    one per core), no dashboard, and the workers' statistical profiler off (it samples every
+    10 ms, costs about 3% of a worker's CPU, and nothing reads it without a dashboard).
+    The cluster's scheduler runs in this process."""
+    import dask
+    from distributed import LocalCluster
+
+    n = workers if workers is not None else (os.cpu_count() or 1)
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        # no dashboard; the scheduler's HTTP endpoints on a free port (not 8787, which another
+        # cluster on the machine may hold)
+        return LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                            dashboard_address=None,
+                            scheduler_kwargs={"dashboard": False, "dashboard_address": ":0"})
+
+
 def _run_distributed(
     todo: Sequence[RunSpec], fmu_path: str, handle: Callable[[RunResult], None], *,
     workers: int | None, scheduler: str | None, client: Any, batch_size: int | None,
 ) -> int:
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
     cluster = None
     own_client = client is None
@@ -629,9 +646,7 @@ def _run_distributed(
         if scheduler:
             client = Client(scheduler)
         else:
-            n = workers if workers is not None else (os.cpu_count() or 1)
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
+            cluster = local_cluster(workers)
             client = Client(cluster)
     try:
         n_workers = max(1, len(client.scheduler_info()["workers"]))
@@ -640,11 +655,20 @@ def _run_distributed(
             batch_size = max(1, min(4, math.ceil(len(todo) / (4 * n_workers))))
         batches = make_batches(todo, batch_size)
         futures = {client.submit(execute_runs, fmu_path, b, pure=False): b for b in batches}
-        for fut in as_completed(list(futures)):
+        pending = as_completed(list(futures))
+        for fut in pending:
             batch = futures.pop(fut)
             try:
                 results = fut.result()
-            except Exception as exc:  # the worker died, or the task could not run
+            except Exception as exc:  # the task died with its worker (e.g. a crash in the FMU)
+                if len(batch) > 1:
+                    # run the batch's runs one by one, so one bad run does not fail the others
+                    for r in batch:
+                        single = client.submit(execute_runs, fmu_path, [r], pure=False)
+                        futures[single] = [r]
+                        pending.add(single)
+                    fut.release()
+                    continue
                 results = [RunResult(r.id, False, error=f"task failed: {exc}",
                                      error_type=type(exc).__name__) for r in batch]
             for res in results:

@@ -90,7 +90,9 @@ def test_spec_round_trips_and_bad_specs_are_explained(tmp_path):
 
 # ---- dask vs serial ---------------------------------------------------------------------------
 def test_eight_runs_on_two_dask_workers_equal_the_serial_campaign(tmp_path):
-    from distributed import Client, LocalCluster
+    from distributed import Client
+
+    from harness.campaign import local_cluster
 
     spec = CampaignSpec.from_dict({
         "name": "ds1-mini", "stop_time": 20.0, "sample_rate": 100.0,
@@ -100,13 +102,14 @@ def test_eight_runs_on_two_dask_workers_equal_the_serial_campaign(tmp_path):
     })
     serial = run_campaign(spec, tmp_path / "serial", serial=True, progress=False)
     pids: set[int] = set()
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
-        dist = run_campaign(spec, tmp_path / "dask", client=client, progress=False, batch_size=1,
-                            on_result=lambda r: pids.add(r.worker_pid))
-        # each worker process holds exactly one loaded FMU, reused for all its runs
-        from harness import fmu as fmu_mod
-        counts = client.run(lambda: len([k for k in fmu_mod._RUNNERS if k[1] == os.getpid()]))
+    with local_cluster(2) as cluster:
+        # through the scheduler's address, as with --scheduler ADDR
+        dist = run_campaign(spec, tmp_path / "dask", scheduler=cluster.scheduler_address,
+                            progress=False, batch_size=1, on_result=lambda r: pids.add(r.worker_pid))
+        with Client(cluster) as client:
+            # each worker process holds exactly one loaded FMU, reused for all its runs
+            from harness import fmu as fmu_mod
+            counts = client.run(lambda: len([k for k in fmu_mod._RUNNERS if k[1] == os.getpid()]))
     assert sorted(counts.values()) == [1, 1]
     assert len(pids) == 2 and os.getpid() not in pids  # ran on both workers, not the client
     assert serial.n_done == dist.n_done == 8 and dist.n_failed == 0 and dist.workers == 2
@@ -129,6 +132,39 @@ def test_eight_runs_on_two_dask_workers_equal_the_serial_campaign(tmp_path):
     assert np.array_equal(ta.clean["tau_m"], t1.clean["tau_m"]) and not np.array_equal(ra.tau_m, r1.tau_m)
     saved = json.loads((tmp_path / "dask" / "spec.json").read_text())
     assert CampaignSpec.from_dict(saved).runs()[5].id == spec.runs()[5].id
+
+
+def _crash_worker_on(mu_s: float) -> int:
+    """Make this worker process die (as on a segfault) when it simulates mu_s."""
+    import harness.campaign as hc
+
+    original = hc.simulate_with_truth
+
+    def crashing(start_values, *args, **kwargs):
+        if start_values.get("mu_s") == mu_s:
+            os._exit(1)
+        return original(start_values, *args, **kwargs)
+
+    hc.simulate_with_truth = crashing
+    return os.getpid()
+
+
+def test_a_worker_that_dies_mid_batch_loses_no_run(tmp_path):
+    import dask
+    from distributed import Client
+
+    from harness.campaign import local_cluster
+
+    spec = spec_of(stop_time=5.0, grid={"mu_s": [0.3, 0.31, 0.32, 0.33]})
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        with local_cluster(1) as cluster, Client(cluster) as client:
+            first = set(client.run(_crash_worker_on, 0.31).values())
+            s = run_campaign(spec, tmp_path / "c", client=client, progress=False, batch_size=4)
+            after = set(client.run(os.getpid).values())
+    assert first.isdisjoint(after)  # the worker did die (and was restarted by its nanny)
+    # the batch was split and re-run run by run on the fresh worker: nothing lost or failed
+    assert s.n_done == 4 and s.n_failed == 0
+    assert sorted(p.stem for p in completed_runs(tmp_path / "c")) == sorted(r.id for r in spec.runs())
 
 
 # ---- resume and failures ----------------------------------------------------------------------
