@@ -8,8 +8,8 @@ The public API (lower modules; no estimator is imported from here):
 - :func:`add_noise`, :class:`NoiseSpec`: white Gaussian noise at an SNR in dB (``harness.noise``).
 - :class:`CoSimulation`, :class:`FmuBlock`, :class:`PassThrough`, :class:`Connection`: the
   co-simulation master (``harness.cosim``).
-- :class:`CampaignSpec`, :func:`run_campaign`: campaigns on dask.distributed
-  (``harness.campaign``).
+- :class:`CampaignSpec` (``harness.campaign_spec``), :func:`run_campaign`, :class:`Campaign`:
+  campaigns on dask.distributed (``harness.campaign``).
 """
 
 from .campaign import Campaign, CampaignSpec, CampaignSummary, RandomSampling, run_campaign
