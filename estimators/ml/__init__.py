@@ -1,5 +1,9 @@
 """Machine-learning estimator (Algorithm 3): spectral features of tau_m and a torch network."""
 
-from .features import FEATURE_DEFINITION, SpectralPeaks, amplitude_spectrum, dominant_peaks
+from .features import (
+    FEATURE_DEFINITION, FEATURE_NAMES, RecordFeatures, SpectralPeaks, amplitude_spectrum,
+    dominant_peaks, mean_pipe_inclination, record_features,
+)
 
-__all__ = ["FEATURE_DEFINITION", "SpectralPeaks", "amplitude_spectrum", "dominant_peaks"]
+__all__ = ["FEATURE_DEFINITION", "FEATURE_NAMES", "RecordFeatures", "SpectralPeaks",
+           "amplitude_spectrum", "dominant_peaks", "mean_pipe_inclination", "record_features"]

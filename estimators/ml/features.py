@@ -11,16 +11,33 @@ Definition (``FEATURE_DEFINITION`` is stored beside every trained model):
 - the two dominant peaks: the two largest local maxima above ``f_min`` (0.05 Hz, to leave out
   the residual trend) and at or below ``f_max`` (5 Hz), at least ``min_separation`` apart,
   each refined by quadratic interpolation of the log amplitude over its three bins (exact for
-  a Gaussian-shaped peak; for the Hann window the frequency error is below 1% of a bin).
+  a Gaussian-shaped peak; for the Hann window the frequency error is below 1% of a bin);
+- the mean of tau_m over the same part [N*m]: the k = 1 (zero-frequency) bin of the paper's DFT
+  divided by the number of samples, ``|y_hat(1)|/M``. The paper's DFT keeps that bin, and for a
+  motor torque it is by far the largest modulus (mean 8-30 kN*m against oscillation amplitudes
+  of a few kN*m), so its "dominant peak" is this term; the peaks above are taken after removing
+  it (the paper's "dominant peak after a given cut-off frequency"). It carries most of the
+  information on mu_k (docs/ml.md: ablation);
+- plus two well features from the record's metadata: the bit depth (MD) [m]
+  (``record.parameter("bitDepth")``) and the length-weighted mean inclination of the drill pipe
+  [rad], (1/L_pipe) * integral of inc(md) over the pipe's measured depths 0..bitDepth - L_below
+  (L_below: BHA and intermediate sections), from the record's survey (``surveyFile``; the
+  built-in Well B survey when empty).
+
+:func:`record_features` returns all seven, in :data:`FEATURE_NAMES` order.
 """
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
 from ..base import EstimationError
+
+#: The features, in order (units: N*m, N*m, Hz, N*m, Hz, m, rad).
+FEATURE_NAMES = ("mean_tau_m", "gain_1", "freq_1", "gain_2", "freq_2", "bit_depth", "mean_inclination")
 
 FEATURE_DEFINITION = {
     "signal": "tau_m [N*m]",
@@ -33,7 +50,11 @@ FEATURE_DEFINITION = {
     "min_separation_hz": 0.05,
     "peak_refinement": "quadratic interpolation of log amplitude over 3 bins",
     "amplitude": "2*|X|/sum(window): a sinusoid of amplitude A gives A",
-    "features": ["gain_1", "freq_1", "gain_2", "freq_2", "bit_depth", "mean_inclination"],
+    "features": list(FEATURE_NAMES),
+    "units": ["N*m", "N*m", "Hz", "N*m", "Hz", "m", "rad"],
+    "mean_tau_m": "mean of tau_m after t_start = |DFT bin 0| / M [N*m]",
+    "bit_depth": "record.parameter('bitDepth'), MD of the bit [m]",
+    "mean_inclination": "length-weighted mean inclination of the drill pipe over its MD range [rad]",
 }
 
 
@@ -145,3 +166,107 @@ def dominant_peaks(
         raise EstimationError("fewer than two separated spectral peaks in the band")
     (f1, a1), (f2, a2) = chosen
     return SpectralPeaks(gain_1=a1, freq_1=f1, gain_2=a2, freq_2=f2)
+
+
+@dataclass(frozen=True)
+class RecordFeatures:
+    """The network's inputs for one record (:data:`FEATURE_NAMES`).
+
+    Attributes
+    ----------
+    mean_tau_m : float
+        Mean motor torque after ``t_start`` (the zero-frequency DFT bin over M) [N*m].
+    peaks : SpectralPeaks
+        The two dominant peaks of the motor-torque spectrum (mean removed).
+    bit_depth : float
+        Bit depth (MD) [m].
+    mean_inclination : float
+        Length-weighted mean inclination of the drill pipe [rad].
+    """
+
+    mean_tau_m: float
+    peaks: SpectralPeaks
+    bit_depth: float
+    mean_inclination: float
+
+    def as_array(self) -> np.ndarray:
+        p = self.peaks
+        return np.array([self.mean_tau_m, p.gain_1, p.freq_1, p.gain_2, p.freq_2, self.bit_depth,
+                         self.mean_inclination], dtype=float)
+
+    def as_dict(self) -> dict[str, float]:
+        return dict(zip(FEATURE_NAMES, self.as_array().tolist()))
+
+
+def _survey_stations(survey_file: str) -> np.ndarray:
+    """Rows (MD [m], inc [deg], azi [deg]) of a survey as the FMU resolves it ('' = Well B)."""
+    from pathlib import Path
+
+    resources = Path(__file__).resolve().parents[2] / "fmu_src" / "resources"
+    path = resources / "WellB.csv" if not survey_file else Path(survey_file)
+    if survey_file and not path.is_absolute() and (resources / path).is_file():
+        path = resources / path
+    rows = []
+    for line in path.read_text().splitlines():
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        try:
+            rows.append([float(f) for f in line.replace(",", " ").replace(";", " ").split()])
+        except ValueError:
+            continue  # the header line
+    return np.asarray(rows, dtype=float)
+
+
+def mean_pipe_inclination_from_stations(stations: np.ndarray, pipe_length: float) -> float:
+    """Length-weighted mean inclination [rad] of MD 0..pipe_length [m], inclination linear in MD
+    between the stations (exact for minimum curvature when the azimuth is constant)."""
+    md, inc = stations[:, 0], np.radians(stations[:, 1])
+    if pipe_length <= 0 or pipe_length > md[-1] * (1 + 1e-12):
+        raise EstimationError(f"drill pipe 0..{pipe_length:g} m is outside the survey (ends at "
+                              f"MD {md[-1]:g} m)")
+    knots = np.unique(np.concatenate([[0.0], md[(md > 0) & (md < pipe_length)], [pipe_length]]))
+    vals = np.interp(knots, md, inc)
+    return float(np.sum(0.5 * (vals[1:] + vals[:-1]) * np.diff(knots)) / pipe_length)
+
+
+def mean_pipe_inclination(record: Any) -> float:
+    """Length-weighted mean inclination of the drill pipe [rad] from a record's metadata.
+
+    Uses :class:`harness.well.Well` (minimum curvature, the FMU's string layout) when that
+    module is available; otherwise the survey's stations with inclination linear in MD (exact
+    for a constant azimuth, as Well B) and pipe length = bitDepth - BHA - intermediate sections.
+    """
+    try:
+        from harness.well import Well
+    except ImportError:
+        Well = None  # type: ignore[assignment,misc]
+    try:
+        if Well is not None:
+            return float(Well.from_record(record).mean_inclination("pipe"))
+        below = float(record.parameter("bha.length"))
+        for k in range(1, int(record.parameter("nMidSections")) + 1):
+            below += float(record.parameter(f"midSection[{k}].length"))
+        stations = _survey_stations(str(record.parameter("surveyFile")))
+        return mean_pipe_inclination_from_stations(stations, float(record.parameter("bitDepth")) - below)
+    except (KeyError, ValueError, OSError) as exc:
+        raise EstimationError(f"cannot compute the mean drill-pipe inclination: {exc}") from exc
+
+
+def record_features(record: Any, t_start: float = FEATURE_DEFINITION["t_start_s"]) -> RecordFeatures:
+    """All network inputs of a :class:`harness.record.Record` (see the module docstring).
+
+    Raises
+    ------
+    EstimationError
+        When the spectral features cannot be computed (too short, flat or non-finite torque,
+        fewer than two peaks) or the record lacks the well metadata (bitDepth, survey).
+    """
+    peaks = dominant_peaks(record.time, record.tau_m, t_start=t_start)
+    try:
+        depth = float(record.parameter("bitDepth"))
+    except KeyError as exc:
+        raise EstimationError(f"the record has no bit depth: {exc}") from exc
+    t = np.asarray(record.time, dtype=float)
+    mean_tau = float(np.mean(np.asarray(record.tau_m, dtype=float)[t >= t_start]))
+    return RecordFeatures(mean_tau, peaks, depth, mean_pipe_inclination(record))
