@@ -1,0 +1,100 @@
+"""``estimate(record) -> FrictionEstimate`` with a trained network (Algorithm 3 steps 4-6).
+
+The default model is the one shipped for the reference well (Well B):
+``estimators/ml/models/reference_well.{npz,json}``, trained on DS2 (bit depth 1700-2870 m,
+mu_s 0.2-0.83, mu_k/mu_s 0.2-0.65, 120 s records from rest at 100 Hz, 10 dB SNR); see
+docs/ml.md for how it was made and how to retrain for another well.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..base import EstimationError, FrictionEstimate
+from .features import FEATURE_NAMES, record_features
+from .model_io import MODELS_DIR, load_model
+from .network import TrainedNetwork
+
+#: The shipped model for the reference well (Well B, depth 1700-2870 m).
+DEFAULT_MODEL = MODELS_DIR / "reference_well"
+#: The shipped model for Tables II/III (Well B at the case depth 2500 m).
+CASE_DEPTH_MODEL = MODELS_DIR / "case_depth_2500m"
+
+
+@lru_cache(maxsize=8)
+def _cached(path: str, mtime: float) -> TrainedNetwork:
+    return load_model(path)
+
+
+def get_model(model: TrainedNetwork | str | os.PathLike | None = None) -> TrainedNetwork:
+    """A trained network: as given, loaded from a path (cached), or the default model."""
+    if isinstance(model, TrainedNetwork):
+        return model
+    stem = Path(model) if model is not None else DEFAULT_MODEL
+    stem = stem.with_suffix("") if stem.suffix in (".npz", ".json") else stem
+    js = stem.with_suffix(".json")
+    if not js.is_file():
+        raise FileNotFoundError(
+            f"no trained model at {stem}; train one with `python -m harness ml-study --out DIR "
+            f"--ship` (docs/ml.md)")
+    return _cached(str(stem), js.stat().st_mtime)
+
+
+def estimate(record: Any, model: TrainedNetwork | str | os.PathLike | None = None) -> FrictionEstimate:
+    """Estimate mu_s and mu_k of a record from the spectrum of its motor torque.
+
+    Parameters
+    ----------
+    record : harness.record.Record
+        Measured tau_m [N*m] (noisy is fine; 120 s from rest at 100 Hz like the training data)
+        and the record's well metadata (``bitDepth``, survey, string sections).
+    model : TrainedNetwork or path, optional
+        The network; default :data:`DEFAULT_MODEL`.
+
+    Returns
+    -------
+    FrictionEstimate
+        ``method="ml"``, mu_s and mu_k [-], omega_c None. Diagnostics: ``features`` (name ->
+        value, SI units), ``model`` (path or "in-memory"), ``outside_training_range`` (names of
+        features outside the training set's min..max: the prediction is an extrapolation),
+        ``record_duration`` [s] and ``training_duration`` [s] (the network knows only records
+        of its training length).
+
+    Raises
+    ------
+    EstimationError
+        When the features cannot be computed (record too short, flat or non-finite torque,
+        fewer than two spectral peaks, no well metadata).
+    """
+    t0 = time.perf_counter()
+    net = get_model(model)
+    feats = record_features(record)
+    x = feats.as_array()
+    try:
+        mu_s, mu_k = (float(v) for v in net.predict(x)[0])
+    except ValueError as exc:
+        raise EstimationError(f"features cannot enter the network: {exc}") from exc
+    rng = net.info.get("feature_range", {})
+    outside: list[str] = []
+    if rng:
+        lo, hi = np.asarray(rng["min"]), np.asarray(rng["max"])
+        tol = 1e-9 * np.maximum(1.0, np.abs(hi))
+        outside = [n for n, v, a, b, t in zip(FEATURE_NAMES, x, lo, hi, tol)
+                   if v < a - t or v > b + t]
+    spec = net.info.get("dataset", {}).get("spec", {})
+    return FrictionEstimate(
+        method="ml", mu_s=mu_s, mu_k=mu_k, omega_c=None, runtime=time.perf_counter() - t0,
+        diagnostics={
+            "features": feats.as_dict(),
+            "model": net.info.get("model_path", "in-memory"),
+            "outside_training_range": outside,
+            "record_duration": float(record.duration),
+            "training_duration": spec.get("stop_time"),
+        },
+    )

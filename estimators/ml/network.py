@@ -1,0 +1,260 @@
+"""The regression network of Algorithm 3: a small sigmoid MLP in torch, trained with Adam.
+
+- Inputs: the features of :data:`~estimators.ml.features.FEATURE_NAMES` named in ``inputs``
+  (default all seven; :data:`PEAKS_ONLY_INPUTS` leaves out the mean torque); the two gains
+  enter as their natural logarithm (:data:`LOG_FEATURES`; torque amplitudes vary over more
+  than a decade), then every input is standardised (mean and standard deviation of the
+  training set; a constant input, e.g. the bit depth of a fixed-depth dataset, gets std 1).
+- Outputs: (mu_s, mu_k), standardised the same way; the loss is the mean squared error of the
+  standardised outputs (both targets weigh the same).
+- Layers: ``Linear -> Sigmoid`` per hidden layer, then a linear output layer; float64.
+- Training: full-batch Adam with a constant learning rate and L2 weight decay (torch's Adam
+  ``weight_decay``), a fixed number of steps, initial weights from ``torch.manual_seed(seed)``
+  (in a forked RNG state, so the caller's RNG is untouched), one CPU thread: the result is
+  reproducible bit for bit on a given CPU and torch version.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+import torch
+
+from .features import FEATURE_NAMES
+
+#: Features that enter the network as log(value) (they must be > 0).
+LOG_FEATURES = ("gain_1", "gain_2")
+TARGET_NAMES = ("mu_s", "mu_k")
+#: Default network inputs: every feature.
+DEFAULT_INPUTS: tuple[str, ...] = tuple(FEATURE_NAMES)
+#: The issue's literal feature set (mean removed): two peaks, bit depth, mean inclination.
+PEAKS_ONLY_INPUTS: tuple[str, ...] = tuple(n for n in FEATURE_NAMES if n != "mean_tau_m")
+DTYPE = torch.float64
+
+
+@dataclass(frozen=True)
+class Architecture:
+    """Hidden layer sizes and L2 weight decay: what cross-validation chooses.
+
+    Attributes
+    ----------
+    hidden : tuple of int
+        Units per hidden layer (depth = number of entries).
+    weight_decay : float
+        Adam's L2 weight decay [-].
+    """
+
+    hidden: tuple[int, ...]
+    weight_decay: float = 0.0
+
+    def label(self) -> str:
+        return f"{'x'.join(map(str, self.hidden))} wd={self.weight_decay:g}"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"hidden": list(self.hidden), "weight_decay": self.weight_decay}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "Architecture":
+        return cls(tuple(int(h) for h in d["hidden"]), float(d["weight_decay"]))
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Optimiser settings (not cross-validated).
+
+    Attributes
+    ----------
+    lr : float
+        Constant Adam learning rate.
+    steps : int
+        Full-batch Adam steps.
+    seed : int
+        Seed of the initial weights.
+    threads : int
+        torch CPU threads during training.
+    """
+
+    lr: float = 0.01
+    steps: int = 2000
+    seed: int = 0
+    threads: int = 1
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass
+class Scaler:
+    """Affine standardisation z = (x - mean) / std, per column."""
+
+    mean: np.ndarray
+    std: np.ndarray
+
+    @classmethod
+    def fit(cls, x: np.ndarray) -> "Scaler":
+        mean = x.mean(axis=0)
+        std = x.std(axis=0)
+        std = np.where(std > 1e-12 * np.maximum(1.0, np.abs(mean)), std, 1.0)
+        return cls(mean, std)
+
+    def transform(self, x: np.ndarray) -> np.ndarray:
+        return (x - self.mean) / self.std
+
+    def inverse(self, z: np.ndarray) -> np.ndarray:
+        return z * self.std + self.mean
+
+
+def input_transform(x: np.ndarray, inputs: Sequence[str] = DEFAULT_INPUTS) -> np.ndarray:
+    """Feature rows (all :data:`FEATURE_NAMES`) -> network inputs before standardisation:
+    the ``inputs`` columns, with the log of :data:`LOG_FEATURES`."""
+    x = np.asarray(x, dtype=float).reshape(-1, len(FEATURE_NAMES))
+    x = x[:, [FEATURE_NAMES.index(n) for n in inputs]].copy()
+    for j, name in enumerate(inputs):
+        if name in LOG_FEATURES:
+            if np.any(x[:, j] <= 0):
+                raise ValueError(f"feature {name} must be > 0 for its logarithm")
+            x[:, j] = np.log(x[:, j])
+    return x
+
+
+def build_mlp(n_in: int, n_out: int, hidden: Sequence[int]) -> torch.nn.Sequential:
+    """``Linear -> Sigmoid`` for each hidden size, then ``Linear`` to the outputs (float64)."""
+    layers: list[torch.nn.Module] = []
+    width = n_in
+    for h in hidden:
+        layers += [torch.nn.Linear(width, h, dtype=DTYPE), torch.nn.Sigmoid()]
+        width = h
+    layers.append(torch.nn.Linear(width, n_out, dtype=DTYPE))
+    return torch.nn.Sequential(*layers)
+
+
+@dataclass
+class TrainedNetwork:
+    """A trained network with its scalers: features in, (mu_s, mu_k) out.
+
+    Attributes
+    ----------
+    architecture : Architecture
+    config : TrainConfig
+    x_scaler, y_scaler : Scaler
+        Standardisation of the (log-transformed) inputs and of the targets.
+    net : torch.nn.Sequential
+        The MLP (standardised in, standardised out).
+    inputs : tuple of str
+        The features the network takes, in order (a subset of FEATURE_NAMES).
+    train_loss : float
+        Final training loss (mean squared standardised error).
+    train_time : float
+        Wall time of the fit [s].
+    info : dict
+        Free-form provenance (dataset, CV table ...), saved with the model.
+    """
+
+    architecture: Architecture
+    config: TrainConfig
+    x_scaler: Scaler
+    y_scaler: Scaler
+    net: torch.nn.Sequential
+    inputs: tuple[str, ...] = DEFAULT_INPUTS
+    train_loss: float = float("nan")
+    train_time: float = 0.0
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def predict(self, x: np.ndarray) -> np.ndarray:
+        """(mu_s, mu_k) per row of features ``x`` (all FEATURE_NAMES, shape (n, 7) or (7,))
+        -> shape (n, 2)."""
+        z = self.x_scaler.transform(input_transform(x, self.inputs))
+        with torch.no_grad():
+            out = self.net(torch.as_tensor(z, dtype=DTYPE)).numpy()
+        return self.y_scaler.inverse(out)
+
+
+def fit(x: np.ndarray, y: np.ndarray, architecture: Architecture,
+        config: TrainConfig = TrainConfig(),
+        inputs: Sequence[str] = DEFAULT_INPUTS) -> TrainedNetwork:
+    """Train a network on feature rows ``x`` (n, 7: all FEATURE_NAMES) and targets ``y``
+    (n, 2: mu_s, mu_k), using the ``inputs`` columns (see the module docstring)."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float).reshape(-1, len(TARGET_NAMES))
+    if x.shape[0] != y.shape[0] or x.shape[0] < 2:
+        raise ValueError(f"need matching rows of x {x.shape} and y {y.shape} (at least 2)")
+    t0 = time.perf_counter()
+    inputs = tuple(inputs)
+    unknown = [n for n in inputs if n not in FEATURE_NAMES]
+    if unknown or not inputs:
+        raise ValueError(f"inputs {unknown or inputs} are not features {FEATURE_NAMES}")
+    xin = input_transform(x, inputs)
+    xs, ys = Scaler.fit(xin), Scaler.fit(y)
+    xt = torch.as_tensor(xs.transform(xin), dtype=DTYPE)
+    yt = torch.as_tensor(ys.transform(y), dtype=DTYPE)
+    threads = torch.get_num_threads()
+    torch.set_num_threads(config.threads)
+    try:
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(config.seed)
+            net = build_mlp(len(inputs), y.shape[1], architecture.hidden)
+        opt = torch.optim.Adam(net.parameters(), lr=config.lr,
+                               weight_decay=architecture.weight_decay)
+        loss_fn = torch.nn.MSELoss()
+        loss = torch.tensor(float("nan"))
+        for _ in range(config.steps):
+            opt.zero_grad()
+            loss = loss_fn(net(xt), yt)
+            loss.backward()
+            opt.step()
+        with torch.no_grad():
+            final = float(loss_fn(net(xt), yt))
+    finally:
+        torch.set_num_threads(threads)
+    net.eval()
+    return TrainedNetwork(architecture, config, xs, ys, net, inputs, final,
+                          time.perf_counter() - t0)
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Regression metrics per target (mu_s, mu_k).
+
+    Attributes
+    ----------
+    n : int
+        Number of points.
+    r2 : (float, float)
+        Coefficient of determination 1 - SS_res/SS_tot per target [-] (nan for n < 2).
+    mae : (float, float)
+        Mean absolute error per target [-].
+    rmse : (float, float)
+        Root mean squared error per target [-].
+    """
+
+    n: int
+    r2: tuple[float, float]
+    mae: tuple[float, float]
+    rmse: tuple[float, float]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"n": self.n, **{f"r2_{t}": self.r2[i] for i, t in enumerate(TARGET_NAMES)},
+                **{f"mae_{t}": self.mae[i] for i, t in enumerate(TARGET_NAMES)},
+                **{f"rmse_{t}": self.rmse[i] for i, t in enumerate(TARGET_NAMES)}}
+
+
+def metrics(y_true: np.ndarray, y_pred: np.ndarray) -> Metrics:
+    """R^2, MAE and RMSE per target column."""
+    yt = np.asarray(y_true, dtype=float).reshape(-1, 2)
+    yp = np.asarray(y_pred, dtype=float).reshape(-1, 2)
+    n = yt.shape[0]
+    err = yp - yt
+    if n == 0:
+        nan2 = (float("nan"), float("nan"))
+        return Metrics(0, nan2, nan2, nan2)
+    ss_res = np.sum(err**2, axis=0)
+    ss_tot = np.sum((yt - yt.mean(axis=0)) ** 2, axis=0)
+    r2 = np.where(ss_tot > 0, 1.0 - ss_res / np.where(ss_tot > 0, ss_tot, 1.0), np.nan) if n > 1 \
+        else np.array([np.nan, np.nan])
+    mae = np.mean(np.abs(err), axis=0)
+    rmse = np.sqrt(np.mean(err**2, axis=0))
+    return Metrics(n, (float(r2[0]), float(r2[1])), (float(mae[0]), float(mae[1])),
+                   (float(rmse[0]), float(rmse[1])))
