@@ -168,6 +168,25 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     return 0 if summary.n_failed == 0 and summary.n_pending == 0 else 3
 
 
+def cmd_ml_study(args: argparse.Namespace) -> int:
+    # The CLI is the top of the harness: the only harness module that may import estimators.
+    from estimators.ml.network import TrainConfig
+    from estimators.ml.study import StudyConfig, run_study
+
+    if args.scale <= 0 or args.workers < 0 or args.folds < 2 or args.case_runs < 2:
+        print("error: need --scale > 0, --workers >= 0, --folds >= 2, --case-runs >= 2",
+              file=sys.stderr)
+        return 1
+    cfg = StudyConfig(
+        out=Path(args.out), workers=args.workers, scale=args.scale, k=args.folds,
+        config=TrainConfig(lr=args.lr, steps=args.steps, seed=args.seed),
+        retrain=args.retrain, ship=args.ship, n_case_runs=args.case_runs,
+        progress=not args.no_progress,
+    )
+    run_study(cfg)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m harness",
@@ -220,6 +239,37 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--no-progress", action="store_true", help="no progress bar")
     c.add_argument("--example", action="store_true", help="print an example spec and exit")
     c.set_defaults(func=cmd_campaign)
+
+    m = sub.add_parser(
+        "ml-study",
+        help="ML estimator: DS1/DS2/TS datasets, NN1/NN2 generalisation study, Tables II/III",
+        description=(
+            "Generate the paper's ML datasets (DS1, DS2, TS and a training set at the case\n"
+            "depth 2500 m) through campaigns into DIR (resumed if there), train NN1 (DS1),\n"
+            "NN2 (DS2) and NN-case with k-fold cross-validation, score NN1/NN2 on TS (R2, MAE,\n"
+            "inside/outside DS1's depth range, scatter plots as Figures 2-3) and apply NN-case\n"
+            "to 75 noisy runs of cases 1, 2 and 1-text. Writes DIR/report.md, DIR/metrics.json,\n"
+            "DIR/models/, DIR/fig2_nn1_ts_scatter.png, DIR/fig3_nn2_ts_scatter.png.\n"
+            "See docs/ml.md."
+        ),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    m.add_argument("--out", required=True, metavar="DIR", help="output folder (e.g. out/ml)")
+    m.add_argument("--workers", type=int, default=2, metavar="N",
+                   help="dask worker processes for the campaigns (2; 0: serial)")
+    m.add_argument("--scale", type=float, default=1.0,
+                   help="fraction of the paper's dataset sizes (1.0: 1000/1000/125 points)")
+    m.add_argument("--folds", type=int, default=5, help="cross-validation folds (5)")
+    m.add_argument("--steps", type=int, default=2000, help="full-batch Adam steps (2000)")
+    m.add_argument("--lr", type=float, default=0.01, help="constant Adam learning rate (0.01)")
+    m.add_argument("--seed", type=int, default=0, help="seed of the initial weights (0)")
+    m.add_argument("--case-runs", type=int, default=75, help="noisy runs per test case (75)")
+    m.add_argument("--retrain", action="store_true",
+                   help="train again even if DIR/models holds models of the same data")
+    m.add_argument("--ship", action="store_true",
+                   help="copy NN2 and NN-case to estimators/ml/models/ (the shipped models)")
+    m.add_argument("--no-progress", action="store_true", help="no progress bars")
+    m.set_defaults(func=cmd_ml_study)
     return p
 
 
