@@ -1,0 +1,525 @@
+"""String geometry, well survey and side-force profile, computed in Python from FMU parameters.
+
+This mirrors what ``DrillString.fmu`` does when it builds its string (docs/model.md, DESIGN.md
+section 3), so an estimator can use the same well/string metadata the record carries:
+
+- :class:`Section`: one section of the string (length, diameters, shear modulus, density) and
+  its derived properties (polar moment J, area A, wave speed c, impedance Z, contact radius r_o).
+- :class:`Survey`: stations (MD, inclination, azimuth) interpolated by minimum curvature.
+- :class:`Well`: the sections top to bottom (pipe, ``midSection[k]`` for k <= nMidSections,
+  BHA; pipe length = bitDepth minus the sections below it), the survey and the normal-force
+  model. It gives the normal force per metre F_N(md), the side-force torque density
+  r_o*F_N(md), its cumulative integral from the surface, steady-rotation torques and the mean
+  inclination of the drill pipe.
+
+Units are SI throughout: m, rad, Pa, kg/m^3, N/m, N*m. The survey file is read as the FMU reads
+it: ``MD [m], inclination [deg], azimuth [deg]`` per line, ``#`` comments, one header line; a
+relative path is looked up in the FMU's resources (``fmu_src/resources``) first, then from the
+working directory; an empty name means the built-in Well B survey, whose stations are those
+of ``fmu_src/resources/WellB.csv``.
+
+Normal-force models (``normalForceModel``):
+
+- ``gravity``: F_N = g*rho*A*sin(inc) (no buoyancy, no tension; the authors' choice).
+- ``softString`` (Johancsik): F_N = sqrt((T*dazi/ds*sin(inc))^2 + (T*dinc/ds - w*sin(inc))^2)
+  with buoyed weight per metre w = g*A*(rho - mudDensity) and the tension T integrated from
+  T = 0 at the bit (off bottom) up the string, dT/ds = -w*cos(inc).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from .fmu import REPO_ROOT
+
+#: Gravitational acceleration the FMU uses [m/s^2].
+GRAVITY = 9.81
+#: Where the FMU's resources (survey files) live in the source tree.
+RESOURCES = REPO_ROOT / "fmu_src" / "resources"
+#: The built-in survey "Well B" (DESIGN.md section 3): MD [m], inclination [deg], azimuth [deg].
+WELLB_STATIONS = ((0.0, 0.0, 0.0), (300.0, 0.0, 0.0), (700.0, 40.0, 0.0), (1250.0, 40.0, 0.0),
+                  (1325.0, 45.0, 0.0), (3000.0, 45.0, 0.0))
+NORMAL_FORCE_MODELS = ("gravity", "softString")
+MAX_MID_SECTIONS = 6
+
+
+@dataclass(frozen=True)
+class Section:
+    """One section of the drill string.
+
+    Attributes
+    ----------
+    name : str
+        ``"pipe"``, ``"midSection[k]"`` or ``"bha"``.
+    length : float
+        Section length [m].
+    od, id : float
+        Outer and inner diameter [m].
+    G : float
+        Shear modulus [Pa].
+    rho : float
+        Density [kg/m^3].
+    """
+
+    name: str
+    length: float
+    od: float
+    id: float
+    G: float
+    rho: float
+
+    def __post_init__(self) -> None:
+        for attr in ("length", "od", "G", "rho"):
+            v = getattr(self, attr)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{self.name}.{attr} = {v} must be finite and > 0")
+        if not (math.isfinite(self.id) and 0 <= self.id < self.od):
+            raise ValueError(f"{self.name}.id = {self.id} m must be in [0, od = {self.od} m)")
+
+    @property
+    def J(self) -> float:
+        """Polar moment of area pi/32*(OD^4 - ID^4) [m^4]."""
+        return math.pi / 32.0 * (self.od**4 - self.id**4)
+
+    @property
+    def A(self) -> float:
+        """Cross-section area pi/4*(OD^2 - ID^2) [m^2]."""
+        return math.pi / 4.0 * (self.od**2 - self.id**2)
+
+    @property
+    def c(self) -> float:
+        """Torsional wave speed sqrt(G/rho) [m/s]."""
+        return math.sqrt(self.G / self.rho)
+
+    @property
+    def Z(self) -> float:
+        """Torsional impedance J*sqrt(G*rho) [N*m*s]."""
+        return self.J * math.sqrt(self.G * self.rho)
+
+    @property
+    def r_o(self) -> float:
+        """Contact radius OD/2 [m]."""
+        return self.od / 2.0
+
+    @property
+    def inertia_per_length(self) -> float:
+        """Rotational inertia per metre rho*J [kg*m]."""
+        return self.rho * self.J
+
+    @property
+    def travel_time(self) -> float:
+        """Time a torsional wave takes to cross the section, length/c [s]."""
+        return self.length / self.c
+
+
+@dataclass(frozen=True)
+class SurveyPoint:
+    """Direction of the well path at measured depths (arrays of one shape).
+
+    Attributes
+    ----------
+    inc, azi : ndarray
+        Inclination (0 = vertical) and azimuth [rad].
+    dinc_ds : ndarray
+        d(inc)/d(MD) [rad/m].
+    dazi_ds_sin_inc : ndarray
+        d(azi)/d(MD) * sin(inc) [rad/m] (finite at inc = 0).
+    """
+
+    inc: np.ndarray
+    azi: np.ndarray
+    dinc_ds: np.ndarray
+    dazi_ds_sin_inc: np.ndarray
+
+
+@dataclass(frozen=True)
+class Survey:
+    """Survey stations and minimum-curvature interpolation (as ``fmu_src/core/survey.c``).
+
+    Attributes
+    ----------
+    md : ndarray
+        Measured depth of the stations [m], strictly increasing.
+    inc, azi : ndarray
+        Inclination and azimuth at the stations [rad].
+    source : str
+        Where the stations came from (file path or ``"built-in Well B"``).
+    """
+
+    md: np.ndarray
+    inc: np.ndarray
+    azi: np.ndarray
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        md, inc, azi = (np.asarray(x, dtype=float) for x in (self.md, self.inc, self.azi))
+        if md.ndim != 1 or md.size < 2 or inc.shape != md.shape or azi.shape != md.shape:
+            raise ValueError("a survey needs at least 2 stations with md, inc and azi each")
+        if not np.all(np.isfinite(md)) or not np.all(np.isfinite(inc)) or not np.all(np.isfinite(azi)):
+            raise ValueError(f"survey {self.source}: values must be finite")
+        if np.any(np.diff(md) <= 0):
+            raise ValueError(f"survey {self.source}: MD must increase strictly")
+        object.__setattr__(self, "md", md)
+        object.__setattr__(self, "inc", inc)
+        object.__setattr__(self, "azi", azi)
+
+    @classmethod
+    def from_stations(cls, stations: Sequence[Sequence[float]], source: str = "") -> "Survey":
+        """From rows ``(MD [m], inclination [deg], azimuth [deg])``."""
+        a = np.asarray(stations, dtype=float)
+        if a.ndim != 2 or a.shape[1] != 3:
+            raise ValueError(f"survey {source}: expected rows of 3 numbers (MD, inc, azi)")
+        return cls(a[:, 0], np.radians(a[:, 1]), np.radians(a[:, 2]), source)
+
+    @classmethod
+    def wellb(cls) -> "Survey":
+        """The FMU's built-in reference survey Well B."""
+        return cls.from_stations(WELLB_STATIONS, "built-in Well B")
+
+    @classmethod
+    def from_csv(cls, path: str | os.PathLike) -> "Survey":
+        """Read a survey CSV as the FMU does (``#`` comments, one header line, , ; or blanks)."""
+        rows: list[list[float]] = []
+        header_seen = False
+        text = Path(path).read_text()
+        for lineno, raw in enumerate(text.splitlines(), start=1):
+            line = raw.strip()
+            if not line or line.startswith("#"):
+                continue
+            fields = [f for f in line.replace(",", " ").replace(";", " ").split() if f]
+            try:
+                values = [float(f) for f in fields]
+            except ValueError:
+                if not rows and not header_seen:
+                    header_seen = True
+                    continue
+                raise ValueError(f"surveyFile: '{path}' line {lineno}: expected 3 numbers") from None
+            if len(values) != 3:
+                raise ValueError(f"surveyFile: '{path}' line {lineno}: expected 3 numbers")
+            rows.append(values)
+        return cls.from_stations(rows, str(path))
+
+    @classmethod
+    def from_name(cls, survey_file: str) -> "Survey":
+        """The survey a ``surveyFile`` value names ('' = built-in Well B), resolved as the FMU does."""
+        if not survey_file:
+            return cls.wellb()
+        p = Path(survey_file)
+        if not p.is_absolute() and (RESOURCES / p).is_file():
+            return cls.from_csv(RESOURCES / p)
+        if not p.is_file():
+            raise FileNotFoundError(f"surveyFile: cannot open '{survey_file}'")
+        return cls.from_csv(p)
+
+    def evaluate(self, md: np.ndarray | float) -> SurveyPoint:
+        """Direction at measured depth(s) ``md`` [m] by minimum curvature.
+
+        Between two stations the tangent turns at a constant rate about a fixed axis; above the
+        first station its direction holds. ``md`` must not exceed the last station.
+        """
+        md = np.asarray(md, dtype=float)
+        if np.any(md > self.md[-1] * (1 + 1e-12)):
+            raise ValueError(f"survey {self.source} ends at MD {self.md[-1]} m, above MD {md.max()} m")
+        lo = np.clip(np.searchsorted(self.md, md, side="right") - 1, 0, self.md.size - 2)
+        hi = lo + 1
+        t1 = _tangent(self.inc[lo], self.azi[lo])
+        t2 = _tangent(self.inc[hi], self.azi[hi])
+        dmd = self.md[hi] - self.md[lo]
+        f = np.clip((md - self.md[lo]) / dmd, 0.0, None)
+        dot = np.clip(np.sum(t1 * t2, axis=0), -1.0, 1.0)
+        beta = np.arccos(dot)
+        straight = beta < 1e-12
+        sb = np.where(straight, 1.0, np.sin(beta))
+        bs = np.where(straight, 0.0, beta)
+        w1 = np.where(straight, 1.0, np.sin((1.0 - f) * bs) / sb)
+        w2 = np.where(straight, 0.0, np.sin(f * bs) / sb)
+        d1 = np.where(straight, 0.0, -np.cos((1.0 - f) * bs) * bs / (sb * dmd))
+        d2 = np.where(straight, 0.0, np.cos(f * bs) * bs / (sb * dmd))
+        t = w1 * t1 + w2 * t2
+        dt = d1 * t1 + d2 * t2
+        above = md <= self.md[0]
+        t0 = _tangent(self.inc[0], self.azi[0]).reshape((3,) + (1,) * md.ndim)
+        t = np.where(above, t0 * np.ones_like(md), t)
+        dt = np.where(above, 0.0, dt)
+        h = np.hypot(t[0], t[1])
+        inc = np.arctan2(h, t[2])
+        vertical = h <= 1e-12
+        hs = np.where(vertical, 1.0, h)
+        azi = np.where(vertical, self.azi[lo], np.arctan2(t[1], t[0]))
+        dsin = (t[0] * dt[0] + t[1] * dt[1]) / hs
+        dinc = np.where(vertical, np.hypot(dt[0], dt[1]), np.cos(inc) * dsin - np.sin(inc) * dt[2])
+        dazi = np.where(vertical, 0.0, (t[0] * dt[1] - t[1] * dt[0]) / hs)
+        azi = np.where(above, self.azi[0], azi)
+        return SurveyPoint(inc=inc, azi=azi, dinc_ds=dinc, dazi_ds_sin_inc=dazi)
+
+    def inclination(self, md: np.ndarray | float) -> np.ndarray:
+        """Inclination at measured depth(s) ``md`` [rad]."""
+        return self.evaluate(md).inc
+
+
+def _tangent(inc: np.ndarray | float, azi: np.ndarray | float) -> np.ndarray:
+    inc = np.asarray(inc, dtype=float)
+    azi = np.asarray(azi, dtype=float)
+    return np.stack([np.sin(inc) * np.cos(azi), np.sin(inc) * np.sin(azi), np.cos(inc)])
+
+
+@dataclass(frozen=True)
+class SideForceProfile:
+    """The side-force torque density on a fine grid, and its integral from the surface.
+
+    Attributes
+    ----------
+    md : ndarray
+        Grid of measured depths [m] from 0 to the bit (section ends and survey stations are
+        grid points; each section end appears twice, once per side).
+    fn : ndarray
+        Normal force per metre F_N at ``md`` [N/m].
+    torque_density : ndarray
+        r_o*F_N at ``md`` [N*m/m] (the Coulomb torque per metre per unit friction factor).
+    cumulative : ndarray
+        Integral of r_o*F_N from the surface to ``md`` [N*m] (trapezoid on the grid).
+    """
+
+    md: np.ndarray
+    fn: np.ndarray
+    torque_density: np.ndarray
+    cumulative: np.ndarray
+
+    def integral(self, md: np.ndarray | float) -> np.ndarray:
+        """Integral of r_o*F_N from the surface to ``md`` [N*m] (linear between grid points)."""
+        md_u, idx = np.unique(self.md, return_index=True)
+        # Section ends appear twice with the same cumulative value: keep one.
+        return np.interp(md, md_u, self.cumulative[idx])
+
+    @property
+    def total(self) -> float:
+        """Integral of r_o*F_N over the whole string [N*m]."""
+        return float(self.cumulative[-1])
+
+
+@dataclass(frozen=True)
+class Well:
+    """A drill string in a surveyed well: what an estimator may know about the rig.
+
+    Attributes
+    ----------
+    sections : tuple of Section
+        Top to bottom: drill pipe, intermediate sections, BHA.
+    survey : Survey
+        The well path.
+    normal_force_model : str
+        ``"gravity"`` or ``"softString"``.
+    mud_density : float
+        Mud density [kg/m^3] (buoyancy in the softString model only).
+    grid_step : float
+        Largest step of the fine grid used for integrals along the string [m].
+    """
+
+    sections: tuple[Section, ...]
+    survey: Survey
+    normal_force_model: str = "gravity"
+    mud_density: float = 1200.0
+    grid_step: float = 0.5
+    _profile: list = field(default_factory=list, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not self.sections:
+            raise ValueError("a well needs at least one section")
+        object.__setattr__(self, "sections", tuple(self.sections))
+        if self.normal_force_model not in NORMAL_FORCE_MODELS:
+            raise ValueError(f"normalForceModel '{self.normal_force_model}' is not one of "
+                             f"{NORMAL_FORCE_MODELS}")
+        if self.normal_force_model == "softString":
+            for s in self.sections:
+                if self.mud_density >= s.rho:
+                    raise ValueError(f"mudDensity {self.mud_density} kg/m3 must be below "
+                                     f"{s.name}.rho = {s.rho} kg/m3")
+        if self.survey.md[-1] < self.length * (1 - 1e-12):
+            raise ValueError(f"the survey ends at MD {self.survey.md[-1]} m, above the bit at "
+                             f"MD {self.length} m; it must reach the bit")
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_parameters(cls, get: Callable[[str], Any] | Mapping[str, Any],
+                        grid_step: float = 0.5) -> "Well":
+        """Build from FMU parameter values (SI units).
+
+        ``get`` is a mapping name -> value or a function such as ``Record.parameter``. Used:
+        ``bitDepth``, ``pipe.{od,id,G,rho}``, ``nMidSections``,
+        ``midSection[k].{length,od,id,G,rho}`` for k <= nMidSections,
+        ``bha.{length,od,id,G,rho}``, ``normalForceModel`` (name or 0/1), ``mudDensity``,
+        ``surveyFile``.
+        """
+        fetch: Callable[[str], Any] = get.__getitem__ if isinstance(get, Mapping) else get
+
+        def section(prefix: str, length: float | None = None) -> Section:
+            ln = float(fetch(f"{prefix}.length")) if length is None else length
+            return Section(prefix, ln, float(fetch(f"{prefix}.od")), float(fetch(f"{prefix}.id")),
+                           float(fetch(f"{prefix}.G")), float(fetch(f"{prefix}.rho")))
+
+        n_mid = int(fetch("nMidSections"))
+        if not 0 <= n_mid <= MAX_MID_SECTIONS:
+            raise ValueError(f"nMidSections = {n_mid} is outside [0, {MAX_MID_SECTIONS}]")
+        mids = [section(f"midSection[{k}]") for k in range(1, n_mid + 1)]
+        bha = section("bha")
+        bit_depth = float(fetch("bitDepth"))
+        below = bha.length + sum(s.length for s in mids)
+        if not bit_depth > below:
+            raise ValueError(f"bitDepth = {bit_depth} m must exceed the sections below the drill "
+                             f"pipe ({below} m)")
+        pipe = section("pipe", bit_depth - below)
+        model = fetch("normalForceModel")
+        if isinstance(model, (int, np.integer)) and not isinstance(model, bool):
+            model = NORMAL_FORCE_MODELS[int(model)]
+        return cls(
+            sections=(pipe, *mids, bha),
+            survey=Survey.from_name(str(fetch("surveyFile"))),
+            normal_force_model=str(model),
+            mud_density=float(fetch("mudDensity")),
+            grid_step=grid_step,
+        )
+
+    @classmethod
+    def from_record(cls, record: Any, grid_step: float = 0.5) -> "Well":
+        """Build from a :class:`harness.record.Record` (its ``parameter`` method)."""
+        return cls.from_parameters(record.parameter, grid_step=grid_step)
+
+    # ------------------------------------------------------------------ geometry
+    @property
+    def length(self) -> float:
+        """Length of the string = bit depth (MD) [m]."""
+        return float(sum(s.length for s in self.sections))
+
+    @property
+    def edges(self) -> np.ndarray:
+        """Measured depths of the section ends, 0 to the bit [m] (n_sections + 1 values)."""
+        return np.concatenate([[0.0], np.cumsum([s.length for s in self.sections])])
+
+    @property
+    def travel_time(self) -> float:
+        """Time a wave takes from the surface to the bit, sum of length/c [s]."""
+        return float(sum(s.travel_time for s in self.sections))
+
+    def section_index(self, md: np.ndarray | float) -> np.ndarray:
+        """Index of the section that holds each measured depth (section ends belong below)."""
+        idx = np.searchsorted(self.edges, np.asarray(md, dtype=float), side="right") - 1
+        return np.clip(idx, 0, len(self.sections) - 1)
+
+    # ------------------------------------------------------------------ forces
+    def profile(self) -> SideForceProfile:
+        """The side-force profile on the fine grid (computed once, then cached)."""
+        if not self._profile:
+            self._profile.append(self._compute_profile())
+        return self._profile[0]
+
+    def _section_grids(self) -> list[np.ndarray]:
+        edges = self.edges
+        grids = []
+        for k in range(len(self.sections)):
+            a, b = edges[k], edges[k + 1]
+            inner = self.survey.md[(self.survey.md > a) & (self.survey.md < b)]
+            knots = np.concatenate([[a], inner, [b]])
+            pieces = []
+            for lo, hi in zip(knots[:-1], knots[1:]):
+                n = max(1, int(math.ceil((hi - lo) / self.grid_step)))
+                pieces.append(np.linspace(lo, hi, n + 1)[:-1])
+            pieces.append([b])
+            grids.append(np.concatenate(pieces))
+        return grids
+
+    def _compute_profile(self) -> SideForceProfile:
+        grids = self._section_grids()
+        mds, fns, dens = [], [], []
+        tension_below = 0.0  # off bottom: no tension at the bit
+        for k in range(len(self.sections) - 1, -1, -1):
+            sec, s = self.sections[k], grids[k]
+            p = self.survey.evaluate(s)
+            if self.normal_force_model == "gravity":
+                fn = GRAVITY * sec.rho * sec.A * np.sin(p.inc)
+            else:
+                w = GRAVITY * sec.A * (sec.rho - self.mud_density)
+                wc = w * np.cos(p.inc)
+                seg = 0.5 * (wc[1:] + wc[:-1]) * np.diff(s)
+                tension = tension_below + np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]])
+                tension_below = float(tension[0])
+                lateral = tension * p.dazi_ds_sin_inc
+                vertical = tension * p.dinc_ds - w * np.sin(p.inc)
+                fn = np.hypot(lateral, vertical)
+            mds.append(s)
+            fns.append(fn)
+            dens.append(sec.r_o * fn)
+        md = np.concatenate(mds[::-1])
+        fn = np.concatenate(fns[::-1])
+        dens_all = np.concatenate(dens[::-1])
+        steps = np.diff(md)
+        seg = 0.5 * (dens_all[1:] + dens_all[:-1]) * steps  # zero across the doubled section ends
+        cum = np.concatenate([[0.0], np.cumsum(seg)])
+        return SideForceProfile(md=md, fn=fn, torque_density=dens_all, cumulative=cum)
+
+    def normal_force(self, md: np.ndarray | float) -> np.ndarray:
+        """Normal force per metre F_N at measured depth(s) ``md`` [N/m] (from the fine grid;
+        at a section end, the value of the section below)."""
+        return self._on_grid(md, self.profile().fn)
+
+    def torque_density(self, md: np.ndarray | float) -> np.ndarray:
+        """Coulomb torque per metre per unit friction factor r_o*F_N at ``md`` [N*m/m]."""
+        return self._on_grid(md, self.profile().torque_density)
+
+    def _on_grid(self, md: np.ndarray | float, values: np.ndarray) -> np.ndarray:
+        prof = self.profile()
+        md = np.asarray(md, dtype=float)
+        idx = self.section_index(md)
+        out = np.empty(md.shape)
+        bounds = np.concatenate([[0], np.cumsum([g.size for g in self._section_grids()])])
+        for k in range(len(self.sections)):
+            sel = idx == k
+            if np.any(sel):
+                lo, hi = bounds[k], bounds[k + 1]
+                out[sel] = np.interp(md[sel], prof.md[lo:hi], values[lo:hi])
+        return out
+
+    def coulomb_integral(self, md_from: float = 0.0, md_to: float | None = None) -> float:
+        """Integral of r_o*F_N between two measured depths [N*m] (default: the whole string)."""
+        prof = self.profile()
+        top = prof.integral(md_from)
+        bottom = prof.total if md_to is None else prof.integral(md_to)
+        return float(bottom - top)
+
+    def damping_integral(self) -> float:
+        """Integral of rho*J along the string [kg*m^2]: damping torque = k_t*omega*this."""
+        return float(sum(s.inertia_per_length * s.length for s in self.sections))
+
+    def steady_surface_torque(self, mu_k: float, omega: float, k_t: float) -> float:
+        """Surface torque in steady kinematic rotation at ``omega`` [rad/s] [N*m].
+
+        The integral of r_o*mu_k*F_N plus the damping torque k_t*rho*J*omega along the string.
+        """
+        return mu_k * self.coulomb_integral() + k_t * omega * self.damping_integral()
+
+    def mean_inclination(self, section: int | str = "pipe") -> float:
+        """Length-weighted mean inclination of one section [rad] (default: the drill pipe).
+
+        (1/L) * integral of inc over the section's measured depths; a feature of the ML
+        estimator (the paper's "weighted average of the inclination of the drill pipe").
+        """
+        k = self._index_of(section)
+        a, b = self.edges[k], self.edges[k + 1]
+        s = self._section_grids()[k]
+        inc = self.survey.inclination(s)
+        return float(np.trapezoid(inc, s) / (b - a))
+
+    def _index_of(self, section: int | str) -> int:
+        if isinstance(section, str):
+            for k, s in enumerate(self.sections):
+                if s.name == section:
+                    return k
+            raise KeyError(f"no section named '{section}'; have {[s.name for s in self.sections]}")
+        if not -len(self.sections) <= section < len(self.sections):
+            raise IndexError(f"section index {section} out of range")
+        return section % len(self.sections)
