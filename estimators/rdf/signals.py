@@ -1,0 +1,170 @@
+"""Signal conditioning for the RDF estimator: zero-phase filters, the noise level of the data,
+the surface torque from the motor torque, and how measurement noise reaches omega_hat.
+
+Everything here is linear and time-invariant, as is the sideways march in kinematic mode, so
+the noise that reaches omega_hat(t, L) can be predicted exactly from the march's impulse
+response (:class:`NoisePropagation`). Units: s, Hz, rad/s, N*m.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.signal import butter, sosfiltfilt
+
+from .march import MarchGrid, march
+
+#: Order of the Butterworth low-pass applied forward and backward (zero phase, 8th-order roll-off).
+FILTER_ORDER = 4
+
+
+def lowpass(x: np.ndarray, cutoff: float | None, fs: float, order: int = FILTER_ORDER) -> np.ndarray:
+    """Zero-phase Butterworth low-pass (``sosfiltfilt``) at ``cutoff`` [Hz]; None = no filter.
+
+    The record is padded by reflection over several time constants of the filter so that its
+    ends (a start from rest, the last samples) do not ring.
+    """
+    x = np.asarray(x, dtype=float)
+    if cutoff is None:
+        return x.copy()
+    if not 0 < cutoff < fs / 2:
+        raise ValueError(f"cut-off {cutoff} Hz must be in (0, {fs / 2}) Hz")
+    sos = butter(order, cutoff, fs=fs, output="sos")
+    padlen = min(x.size - 1, int(math.ceil(3.0 * fs / cutoff)))
+    return sosfiltfilt(sos, x, padtype="even", padlen=padlen)
+
+
+def filter_power_gain(cutoff: float | None, freqs: np.ndarray, fs: float,
+                      order: int = FILTER_ORDER) -> np.ndarray:
+    """|G(f)|^2 of :func:`lowpass` at frequencies ``freqs`` [Hz].
+
+    The digital Butterworth (bilinear transform) has |H|^2 = 1/(1 + (tan(pi f/fs)/tan(pi fc/fs))^(2n));
+    forward-backward filtering squares it.
+    """
+    if cutoff is None:
+        return np.ones_like(np.asarray(freqs, dtype=float))
+    ratio = np.tan(np.pi * np.minimum(np.abs(freqs), fs / 2 * (1 - 1e-12)) / fs) / np.tan(np.pi * cutoff / fs)
+    return (1.0 / (1.0 + ratio ** (2 * order))) ** 2
+
+
+def white_noise_sigma(x: np.ndarray) -> float:
+    """Standard deviation of the white noise in ``x``, from its second differences.
+
+    sigma = median(|x[n+1] - 2 x[n] + x[n-1]|) / (0.6745 * sqrt(6)): the second difference of
+    white noise has variance 6*sigma^2, and the median ignores the few samples where the
+    physics itself jumps (wave fronts, stick-slip transitions). A noise-free record gives a
+    value far below any noise of interest.
+    """
+    x = np.asarray(x, dtype=float)
+    if x.size < 3:
+        return 0.0
+    d2 = x[2:] - 2.0 * x[1:-1] + x[:-2]
+    return float(np.median(np.abs(d2)) / (0.6744897501960817 * math.sqrt(6.0)))
+
+
+def surface_torque_from_motor(tau_m: np.ndarray, omega_td: np.ndarray, J_TD: float, fs: float,
+                              cutoff: float | None) -> np.ndarray:
+    """tau(t, 0) = tau_m - J_TD * d(omega_td)/dt with the speed low-passed at ``cutoff`` [Hz]
+    before the (central-difference) derivative; None differentiates the raw samples.
+
+    Parameters
+    ----------
+    tau_m : ndarray
+        Motor torque [N*m].
+    omega_td : ndarray
+        Top-drive speed [rad/s].
+    J_TD : float
+        Top-drive inertia [kg*m^2].
+    fs : float
+        Sample rate [Hz].
+    """
+    w = lowpass(omega_td, cutoff, fs)
+    return np.asarray(tau_m, dtype=float) - J_TD * np.gradient(w, 1.0 / fs)
+
+
+@dataclass(frozen=True)
+class ImpulseResponse:
+    """Impulse responses of omega_hat(t, L) (mu_k = 0) to the surface torque and speed.
+
+    Attributes
+    ----------
+    h_tau : ndarray
+        Response to a unit impulse in tau(t, 0) [rad/s per N*m].
+    h_omega : ndarray
+        Response to a unit impulse in omega(t, 0) [-].
+    """
+
+    h_tau: np.ndarray
+    h_omega: np.ndarray
+
+    @classmethod
+    def of(cls, grid: MarchGrid, k_t: float) -> "ImpulseResponse":
+        """Compute both responses by marching a unit impulse."""
+        n = 4 * grid.loss + 1
+        delta = np.zeros(n)
+        delta[n // 2] = 1.0
+        zeros = np.zeros(n)
+        return cls(h_tau=march(grid, delta, zeros, k_t).omega_bit,
+                   h_omega=march(grid, zeros, delta, k_t).omega_bit)
+
+
+@dataclass(frozen=True)
+class NoisePropagation:
+    """Power spectra of the impulse responses, for fast noise predictions.
+
+    Attributes
+    ----------
+    freqs : ndarray
+        FFT frequencies [Hz].
+    p_tau, p_omega : ndarray
+        |H_tau(f)|^2 and |H_omega(f)|^2.
+    fs : float
+        Sample rate [Hz].
+    """
+
+    freqs: np.ndarray
+    p_tau: np.ndarray
+    p_omega: np.ndarray
+    fs: float
+
+    @classmethod
+    def of(cls, grid: MarchGrid, k_t: float, n_fft: int = 1 << 15) -> "NoisePropagation":
+        resp = ImpulseResponse.of(grid, k_t)
+        n_fft = max(n_fft, 2 * resp.h_tau.size)
+        fs = 1.0 / grid.dt
+        return cls(freqs=np.fft.fftfreq(n_fft, d=grid.dt),
+                   p_tau=np.abs(np.fft.fft(resp.h_tau, n_fft)) ** 2,
+                   p_omega=np.abs(np.fft.fft(resp.h_omega, n_fft)) ** 2, fs=fs)
+
+    def bit_speed_noise(self, sigma_tau: float, sigma_omega: float, cutoff: float | None) -> float:
+        """Standard deviation [rad/s] of omega_hat(t, L) caused by white noise of ``sigma_tau``
+        [N*m] on tau(t, 0) and ``sigma_omega`` [rad/s] on omega(t, 0), after :func:`lowpass`
+        at ``cutoff`` [Hz] (Parseval: sigma^2 times the mean over frequency of |H G|^2)."""
+        g2 = filter_power_gain(cutoff, self.freqs, self.fs)
+        var = np.mean((sigma_tau**2 * self.p_tau + sigma_omega**2 * self.p_omega) * g2)
+        return float(math.sqrt(var))
+
+    def cutoff_for(self, sigma_tau: float, sigma_omega: float, target: float,
+                   f_min: float) -> float | None:
+        """The highest cut-off [Hz] (None: no filter at all) at which the bit-speed noise is at
+        most ``target`` [rad/s]; ``f_min`` when even that does not reach it.
+
+        The noise falls monotonically with the cut-off, so bisection on log(f) between f_min and
+        0.45*fs finds it (to 1%).
+        """
+        if self.bit_speed_noise(sigma_tau, sigma_omega, None) <= target:
+            return None
+        lo, hi = math.log(f_min), math.log(0.45 * self.fs)
+        if self.bit_speed_noise(sigma_tau, sigma_omega, f_min) > target:
+            return f_min
+        if self.bit_speed_noise(sigma_tau, sigma_omega, math.exp(hi)) <= target:
+            return math.exp(hi)
+        while hi - lo > 0.01:
+            mid = 0.5 * (lo + hi)
+            if self.bit_speed_noise(sigma_tau, sigma_omega, math.exp(mid)) <= target:
+                lo = mid
+            else:
+                hi = mid
+        return math.exp(lo)
