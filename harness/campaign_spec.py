@@ -289,8 +289,10 @@ class CampaignSpec:
         path = Path(path)
         text = path.read_text()
         if path.suffix.lower() == ".toml":
-            import tomllib
-
+            try:
+                import tomllib
+            except ImportError:  # Python 3.10
+                raise ValueError(f"{path}: TOML specs need Python 3.11 or later; use JSON") from None
             data = tomllib.loads(text)
         else:
             data = json.loads(text)
