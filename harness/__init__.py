@@ -8,6 +8,8 @@ The public API (lower modules; no estimator is imported from here):
 - :func:`add_noise`, :class:`NoiseSpec`: white Gaussian noise at an SNR in dB (``harness.noise``).
 - :class:`CoSimulation`, :class:`FmuBlock`, :class:`PassThrough`, :class:`Connection`: the
   co-simulation master (``harness.cosim``).
+- :class:`Well`, :class:`Survey`, :class:`Section`: string geometry, survey and normal force
+  from a record's parameters (``harness.well``).
 - :class:`CampaignSpec` (``harness.campaign_spec``), :func:`run_campaign`, :class:`Campaign`:
   campaigns on dask.distributed (``harness.campaign``).
 """
@@ -18,11 +20,12 @@ from .fmu import FmuError, FmuRunner, get_runner
 from .noise import NoiseSpec, add_noise, empirical_snr_db, noise_sigma
 from .record import GroundTruth, Record, load_record, load_run, load_truth, save_record
 from .simulation import simulate, simulate_with_truth
+from .well import Section, Survey, Well
 
 __all__ = [
     "Block", "Campaign", "CampaignSpec", "CampaignSummary", "Connection", "CoSimulation",
     "CosimResult", "FmuBlock", "FmuError", "FmuRunner", "GroundTruth", "NoiseSpec",
-    "PassThrough", "RandomSampling", "Record", "add_noise", "empirical_snr_db", "get_runner",
+    "PassThrough", "RandomSampling", "Record", "Section", "Survey", "Well", "add_noise", "empirical_snr_db", "get_runner",
     "load_record", "load_run", "load_truth", "noise_sigma", "run_campaign", "save_record",
     "simulate", "simulate_with_truth",
 ]

@@ -187,6 +187,29 @@ def cmd_ml_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_rdf(args: argparse.Namespace) -> int:
+    from estimators.base import EstimationError
+    from estimators.rdf import RdfConfig, estimate
+    from estimators.rdf.plot import plot_s_curve
+
+    from .record import load_record
+
+    rec = load_record(args.record)
+    try:
+        est = estimate(rec, RdfConfig(torque=args.torque, fit_damping=args.fit_damping))
+    except EstimationError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    d = est.diagnostics
+    wc = "not identified" if est.omega_c is None else f"{est.omega_c / RPM:.2f} rpm"
+    print(f"mu_k {est.mu_k:.4f}  omega_c {wc}  samples {d['samples_used']}  "
+          f"residual {d['residual_rms']:.0f} N.m  ({est.runtime:.3f} s)")
+    if args.plot:
+        plot_s_curve(est, args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m harness",
@@ -270,6 +293,21 @@ def build_parser() -> argparse.ArgumentParser:
                    help="copy NN2 and NN-case to estimators/ml/models/ (the shipped models)")
     m.add_argument("--no-progress", action="store_true", help="no progress bars")
     m.set_defaults(func=cmd_ml_study)
+    r = sub.add_parser(
+        "rdf",
+        help="recursive dynamics framework estimator (Algorithm 2) on a saved record",
+        description=(
+            "Estimate mu_k and omega_c from a record saved by the harness (.npz), using "
+            "tau_surface and omega_td (or only tau_m with --torque motor). Example: python -m "
+            "harness rdf out/campaign/runs/0000-abc.npz --plot s_curve.png"
+        ),
+    )
+    r.add_argument("record", help="a record file (.npz) written by the harness")
+    r.add_argument("--torque", choices=["surface", "motor"], default="surface",
+                   help="surface: tau_surface (default); motor: rebuild it from tau_m")
+    r.add_argument("--fit-damping", action="store_true", help="fit k_t jointly with mu_k")
+    r.add_argument("--plot", metavar="PNG", help="write the S-versus-bound curve")
+    r.set_defaults(func=cmd_rdf)
     return p
 
 
