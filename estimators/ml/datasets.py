@@ -254,13 +254,14 @@ class DatasetCounts:
 
 @dataclass
 class Dataset:
-    """A generated dataset: its spec, folder, counts and feature table."""
+    """A generated dataset: its spec, folder, counts, feature table, provenance and timing."""
 
     spec: DatasetSpec
     path: Path
     table: FeatureTable
     counts: DatasetCounts
     provenance: dict[str, Any]
+    timing: dict[str, Any] = field(default_factory=dict)
 
 
 def features_of_run(record: Record, truth: GroundTruth, spec: DatasetSpec, index: int,
@@ -287,9 +288,20 @@ def generate(spec: DatasetSpec, out_dir: str | os.PathLike, *, workers: int | No
     summary = run_campaign(camp, out, workers=workers, serial=workers == 0, progress=progress)
     sim_time = time.perf_counter() - t0
     ds = build_table(spec, out)
-    ds.provenance.update({"campaign_summary": summary.to_dict(), "simulation_wall_s": sim_time})
-    _write_json(out / "dataset.json", {"format": DATASET_FORMAT, "spec": spec.to_dict(),
-                                       "counts": ds.counts.as_dict(), "provenance": ds.provenance})
+    # wall time of the simulations, summed over the sessions that simulated runs
+    timing = {"simulation_wall_s": 0.0, "simulated_runs": 0}
+    doc_path = out / "dataset.json"
+    if doc_path.exists():
+        timing.update(json.loads(doc_path.read_text()).get("timing", {}))
+    session = summary.session_ok + summary.session_failed
+    if session:
+        timing = {"simulation_wall_s": timing["simulation_wall_s"] + sim_time,
+                  "simulated_runs": timing["simulated_runs"] + session,
+                  "workers": summary.workers}
+    _write_json(doc_path, {"format": DATASET_FORMAT, "spec": spec.to_dict(),
+                           "counts": ds.counts.as_dict(), "provenance": ds.provenance,
+                           "timing": timing, "campaign_summary": summary.to_dict()})
+    ds.timing = timing
     return ds
 
 
@@ -304,10 +316,11 @@ def build_table(spec: DatasetSpec, out_dir: str | os.PathLike) -> Dataset:
                    and not (out / "runs" / f"{p.stem}.npz").exists())
     X, y, steady, ids, seeds = [], [], [], [], []
     never, nofeat, kept, n_steady = 0, 0, 0, 0
-    guid = None
+    guid, version = None, None
     for p in files:
         record, truth = load_run(p)
         guid = guid or record.fmu_guid
+        version = version or record.version
         assert truth is not None
         cls = classify_run(record, truth, spec.steady_window)
         if cls.excluded:
@@ -337,7 +350,9 @@ def build_table(spec: DatasetSpec, out_dir: str | os.PathLike) -> Dataset:
                            n_steady=n_steady, n_rows=len(table))
     table.save(out / "features.npz")
     prov = {"dataset": spec.name, "campaign_spec": camp.to_dict(), "fmu_guid": guid,
-            "folder": str(out), "features_file": "features.npz"}
+            "project_version": version, "folder": str(out), "features_file": "features.npz",
+            "noise": "10 dB SNR (measured power) on tau_m and omega_td, seed noise_seed0 + index"
+                     if not math.isinf(spec.snr_db) else "none"}
     return Dataset(spec, out, table, counts, prov)
 
 
@@ -346,7 +361,7 @@ def load_dataset(out_dir: str | os.PathLike) -> Dataset:
     out = Path(out_dir)
     doc = json.loads((out / "dataset.json").read_text())
     return Dataset(DatasetSpec.from_dict(doc["spec"]), out, FeatureTable.load(out / "features.npz"),
-                   DatasetCounts(**doc["counts"]), doc["provenance"])
+                   DatasetCounts(**doc["counts"]), doc["provenance"], doc.get("timing", {}))
 
 
 def _write_json(path: Path, obj: Any) -> None:

@@ -113,7 +113,6 @@ def train_or_load(name: str, ds: Dataset, cfg: StudyConfig) -> TrainedNetwork:
     _say(f"{name}: {len(DEFAULT_CANDIDATES)} candidates x {cfg.k} folds on {len(ds.table)} rows")
     prov = {**ds.provenance, "spec": ds.spec.to_dict(), "counts": ds.counts.as_dict(),
             "features_sha256": table_sha}
-    prov.pop("campaign_summary", None)
     model = train_model(ds.table.X, ds.table.y, config=cfg.config, k=cfg.k,
                         groups=ds.table.run_ids, provenance=prov,
                         progress=(lambda m: _say(f"  {name} {m}")) if cfg.progress else None)
@@ -194,7 +193,7 @@ def scatter_plot(model: TrainedNetwork, ds: Dataset, title: str, path: Path) -> 
     fig, ax = plt.subplots(figsize=(5.6, 5.2), dpi=120)
     for j, (label, color) in enumerate((("$\\mu_s$", "tab:blue"), ("$\\mu_k$", "tab:red"))):
         ax.scatter(ds.table.y[inside, j], pred[inside, j], s=22, color=color,
-                   label=f"{label}, depth in DS1 range (R$^2$ {m.r2[j]:.2f} all)")
+                   label=f"{label}, depth in DS1 range")
         ax.scatter(ds.table.y[~inside, j], pred[~inside, j], s=22, facecolors="none",
                    edgecolors=color, label=f"{label}, depth outside DS1 range")
     lo = 0.0
@@ -204,7 +203,8 @@ def scatter_plot(model: TrainedNetwork, ds: Dataset, title: str, path: Path) -> 
     ax.set_ylim(lo, hi)
     ax.set_xlabel("true friction factor [-]")
     ax.set_ylabel("predicted friction factor [-]")
-    ax.set_title(title, fontsize=10)
+    ax.set_title(f"{title}\nR$^2$ on TS: $\\mu_s$ {m.r2[0]:.2f}, $\\mu_k$ {m.r2[1]:.2f}; "
+                 f"MAE {m.mae[0]:.3f}, {m.mae[1]:.3f}", fontsize=9)
     ax.legend(fontsize=7, loc="upper left")
     ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -265,7 +265,8 @@ def run_study(cfg: StudyConfig, say: Callable[[str], None] = _say) -> dict[str, 
     doc: dict[str, Any] = {
         "datasets": {k: {"spec": d.spec.to_dict(), "counts": d.counts.as_dict(),
                          "fmu_guid": d.provenance.get("fmu_guid"),
-                         "wall_s": gen_time[k]} for k, d in data.items()},
+                         "timing": d.timing, "wall_s_this_call": gen_time[k]}
+                     for k, d in data.items()},
         "models": {n: {"architecture": m.architecture.to_dict(), "inputs": list(m.inputs),
                        "cv": m.info.get("cv"), "cv_time_s": m.info.get("cv_time_s"),
                        "train_time_s": m.train_time}
@@ -307,16 +308,19 @@ def render_report(doc: dict[str, Any], data: dict[str, Dataset], models: dict[st
     L = ["# ML estimator: generalisation study (paper section VI-C) and Tables II/III", ""]
     L += ["## Datasets", "",
           "| dataset | points | mu_s | f_rat | depth [m] | failed | never slip (excluded) | "
-          "no features (excluded) | kept | steady (kept, flagged) | wall [s] |",
+          "no features (excluded) | kept | steady (kept, flagged) | simulation wall [s] |",
           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for k, d in data.items():
         s, c = d.spec, d.counts
         L.append(f"| {s.name} | {s.n} | {s.mu_s[0]}-{s.mu_s[1]} | {s.f_rat[0]}-{s.f_rat[1]} | "
                  f"{s.depth[0]:g}-{s.depth[1]:g} | {c.n_failed} | {c.n_never_slip} | "
-                 f"{c.n_no_features} | {c.n_kept} | {c.n_steady} | {doc['datasets'][k]['wall_s']:.0f} |")
+                 f"{c.n_no_features} | {c.n_kept} | {c.n_steady} | "
+                 f"{d.timing.get('simulation_wall_s', float('nan')):.0f} |")
     L += ["", "Steady: the bit does not stick (omega_bit > omega_c) in the last 60 s of the record. "
           "Never slip: max omega_bit < omega_c over the record. Noise 10 dB SNR on tau_m and "
-          "omega_td, own seed per point, added before the features are computed.", ""]
+          "omega_td, own seed per point, added before the features are computed. Simulation "
+          "wall: the campaign's time on its workers (dask start-up included), summed over the "
+          "calls that simulated runs.", ""]
     for n, m in models.items():
         if "cv" not in m.info:
             continue
