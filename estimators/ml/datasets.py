@@ -25,6 +25,7 @@ set-point 60 rpm (the FMU default), 120 s records from rest at 100 Hz, 10 dB SNR
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -215,6 +216,14 @@ class FeatureTable:
         """Bit depth of each row [m]."""
         return self.X[:, FEATURE_NAMES.index("bit_depth")]
 
+    def digest(self) -> str:
+        """SHA-256 of the table's content (features, targets, flags, run ids, noise seeds)."""
+        h = hashlib.sha256()
+        for a in (self.X, self.y, self.steady, self.noise_seeds):
+            h.update(np.ascontiguousarray(a).tobytes())
+        h.update("\n".join(self.run_ids).encode())
+        return h.hexdigest()
+
     def subset(self, mask: np.ndarray) -> "FeatureTable":
         idx = np.flatnonzero(mask)
         return FeatureTable(self.X[idx], self.y[idx], self.steady[idx],
@@ -262,6 +271,7 @@ class Dataset:
     counts: DatasetCounts
     provenance: dict[str, Any]
     timing: dict[str, Any] = field(default_factory=dict)
+    excluded: list[dict[str, Any]] = field(default_factory=list)
 
 
 def features_of_run(record: Record, truth: GroundTruth, spec: DatasetSpec, index: int,
@@ -300,7 +310,10 @@ def generate(spec: DatasetSpec, out_dir: str | os.PathLike, *, workers: int | No
                   "workers": summary.workers}
     _write_json(doc_path, {"format": DATASET_FORMAT, "spec": spec.to_dict(),
                            "counts": ds.counts.as_dict(), "provenance": ds.provenance,
-                           "timing": timing, "campaign_summary": summary.to_dict()})
+                           "timing": timing, "excluded_runs": ds.excluded,
+                           "steady_runs": sorted(set(np.array(ds.table.run_ids)[ds.table.steady]
+                                                     .tolist())),
+                           "campaign_summary": summary.to_dict()})
     ds.timing = timing
     return ds
 
@@ -312,8 +325,13 @@ def build_table(spec: DatasetSpec, out_dir: str | os.PathLike) -> Dataset:
     runs = camp.runs()
     index_of = {r.id: r.index for r in runs}
     files = [p for p in completed_runs(out) if p.stem in index_of]
-    n_failed = sum(1 for p in (out / "failed").glob("*.json") if p.stem in index_of
-                   and not (out / "runs" / f"{p.stem}.npz").exists())
+    failed_ids = sorted(p.stem for p in (out / "failed").glob("*.json") if p.stem in index_of
+                        and not (out / "runs" / f"{p.stem}.npz").exists())
+    n_failed = len(failed_ids)
+    excluded: list[dict[str, Any]] = [
+        {"id": rid, "reason": "rejected by the FMU: " + str(
+            json.loads((out / "failed" / f"{rid}.json").read_text()).get("error"))}
+        for rid in failed_ids]
     X, y, steady, ids, seeds = [], [], [], [], []
     never, nofeat, kept, n_steady = 0, 0, 0, 0
     guid, version = None, None
@@ -325,13 +343,16 @@ def build_table(spec: DatasetSpec, out_dir: str | os.PathLike) -> Dataset:
         cls = classify_run(record, truth, spec.steady_window)
         if cls.excluded:
             never += 1
+            excluded.append({"id": p.stem, "reason": "never leaves the stick phase "
+                             f"(max omega_bit {cls.max_omega_bit:.3f} rad/s < omega_c)"})
             continue
         rows = []
         try:
             for k in range(spec.noise_copies):
                 rows.append(features_of_run(record, truth, spec, index_of[p.stem], k))
-        except EstimationError:
+        except EstimationError as exc:
             nofeat += 1
+            excluded.append({"id": p.stem, "reason": f"no features: {exc}"})
             continue
         kept += 1
         n_steady += int(cls.steady)
@@ -353,7 +374,7 @@ def build_table(spec: DatasetSpec, out_dir: str | os.PathLike) -> Dataset:
             "project_version": version, "folder": str(out), "features_file": "features.npz",
             "noise": "10 dB SNR (measured power) on tau_m and omega_td, seed noise_seed0 + index"
                      if not math.isinf(spec.snr_db) else "none"}
-    return Dataset(spec, out, table, counts, prov)
+    return Dataset(spec, out, table, counts, prov, excluded=excluded)
 
 
 def load_dataset(out_dir: str | os.PathLike) -> Dataset:
@@ -361,7 +382,8 @@ def load_dataset(out_dir: str | os.PathLike) -> Dataset:
     out = Path(out_dir)
     doc = json.loads((out / "dataset.json").read_text())
     return Dataset(DatasetSpec.from_dict(doc["spec"]), out, FeatureTable.load(out / "features.npz"),
-                   DatasetCounts(**doc["counts"]), doc["provenance"], doc.get("timing", {}))
+                   DatasetCounts(**doc["counts"]), doc["provenance"], doc.get("timing", {}),
+                   doc.get("excluded_runs", []))
 
 
 def _write_json(path: Path, obj: Any) -> None:

@@ -18,9 +18,7 @@
 
 from __future__ import annotations
 
-import hashlib
 import json
-import math
 import shutil
 import time
 from dataclasses import dataclass, field, replace
@@ -97,22 +95,18 @@ def dataset_specs(scale: float) -> dict[str, DatasetSpec]:
             for k, s in PAPER_DATASETS.items()}
 
 
-def _sha(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
 def train_or_load(name: str, ds: Dataset, cfg: StudyConfig) -> TrainedNetwork:
     """Train a network on ``ds`` (CV included) unless ``out/models/name`` is one of this table."""
     stem = cfg.out / "models" / name
-    table_sha = _sha(ds.path / "features.npz")
+    table_sha = ds.table.digest()
     if not cfg.retrain and stem.with_suffix(".json").exists():
         model = load_model(stem)
-        if model.info.get("dataset", {}).get("features_sha256") == table_sha:
+        if model.info.get("dataset", {}).get("table_sha256") == table_sha:
             _say(f"{name}: reusing {stem} (same feature table)")
             return model
     _say(f"{name}: {len(DEFAULT_CANDIDATES)} candidates x {cfg.k} folds on {len(ds.table)} rows")
     prov = {**ds.provenance, "spec": ds.spec.to_dict(), "counts": ds.counts.as_dict(),
-            "features_sha256": table_sha}
+            "table_sha256": table_sha}
     model = train_model(ds.table.X, ds.table.y, config=cfg.config, k=cfg.k,
                         groups=ds.table.run_ids, provenance=prov,
                         progress=(lambda m: _say(f"  {name} {m}")) if cfg.progress else None)
