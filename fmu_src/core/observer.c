@@ -2,26 +2,43 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
-int ds_observer_init(DsObserver *ob, DsString *string, double J_TD, double omega_c,
-                     double mu_s_0, double mu_k_0, const DsObserverGains *g, char *err,
-                     size_t errlen)
+/* ---------------------------------------------------------------- validation */
+
+int ds_observer_check(double J_TD, double omega_c, double mu_s_0, double mu_k_0,
+                      const DsObserverGains *g, char *err, size_t errlen)
 {
-    const struct { const char *name; double v; double lo; int strict; } v[] = {
-        {"J_TD", J_TD, 0.0, 1},       {"omega_c", omega_c, 0.0, 1}, {"mu_s_0", mu_s_0, 0.0, 0},
-        {"mu_k_0", mu_k_0, 0.0, 0},   {"p_0", g->p0, 0.0, 0},       {"P_0", g->P0, 0.0, 0},
-        {"p_alpha", g->p_alpha, 0.0, 0}, {"p_beta", g->p_beta, 0.0, 0}, {"P_1", g->P1, 0.0, 0},
-        {"l_s", g->l_s, 0.0, 0},      {"l_k", g->l_k, 0.0, 0},
-        {"eFilterTimeConstant", g->tau_e, 0.0, 0}, {"muMin", g->mu_min, 0.0, 0},
-        {"muMax", g->mu_max, 0.0, 1}};
+    const struct { const char *name; double v; int strict; } v[] = {
+        {"J_TD", J_TD, 1},
+        {"omega_c", omega_c, 1},
+        {"mu_s_0", mu_s_0, 0},
+        {"mu_k_0", mu_k_0, 0},
+        {"p_0", g->p0, 0},
+        {"P_0", g->P0, 0},
+        {"p_alpha", g->p_alpha, 0},
+        {"p_beta", g->p_beta, 0},
+        {"P_1", g->P1, 0},
+        {"kappa", g->kappa, 0},
+        {"nuFilterTimeConstant", g->tau_nu, 0},
+        {"eFilterTimeConstant", g->tau_e, 0},
+        {"l_k", g->l_k, 0},
+        {"l_s", g->l_s, 0},
+        {"delta_s", g->delta_s, 1},
+        {"costTimeConstant", g->tau_cost, 1},
+        {"adaptStart", g->t_start, 0},
+        {"gateDelay", g->gate_delay, 0},
+        {"muMin", g->mu_min, 0},
+        {"muMax", g->mu_max, 1},
+    };
     for (size_t j = 0; j < sizeof v / sizeof v[0]; j++) {
         if (!isfinite(v[j].v)) {
             snprintf(err, errlen, "%s = %g is not finite", v[j].name, v[j].v);
             return -1;
         }
-        if (v[j].strict ? !(v[j].v > v[j].lo) : v[j].v < v[j].lo) {
-            snprintf(err, errlen, "%s = %g must be %s %g", v[j].name, v[j].v,
-                     v[j].strict ? ">" : ">=", v[j].lo);
+        if (v[j].strict ? !(v[j].v > 0.0) : v[j].v < 0.0) {
+            snprintf(err, errlen, "%s = %g must be %s 0", v[j].name, v[j].v,
+                     v[j].strict ? ">" : ">=");
             return -1;
         }
     }
@@ -33,76 +50,251 @@ int ds_observer_init(DsObserver *ob, DsString *string, double J_TD, double omega
         snprintf(err, errlen, "mu_k_0 = %g must not exceed mu_s_0 = %g", mu_k_0, mu_s_0);
         return -1;
     }
-    const double dt = ds_string_dt(string);
-    const double Z = ds_string_section(string, 0)->Z;
-    /* explicit top drive with tau(t,0) held over two steps, plus the injection */
-    const double limit = 4.0 * dt * Z + 2.0 * dt * g->p0 * J_TD;
-    if (J_TD < limit || 2.0 * dt * g->p0 >= 1.0) {
+    if (mu_k_0 < g->mu_min || mu_s_0 > g->mu_max) {
         snprintf(err, errlen,
-                 "J_TD = %g kg.m2 and p_0 = %g 1/s are beyond the explicit-coupling limit at "
-                 "dt = %g s (need J_TD >= 4*dt*Z + 2*dt*p_0*J_TD and 2*dt*p_0 < 1); raise J_TD or "
-                 "nCells, or lower p_0",
-                 J_TD, g->p0, dt);
+                 "initial guesses mu_k_0 = %g, mu_s_0 = %g must lie in [muMin, muMax] = [%g, %g]",
+                 mu_k_0, mu_s_0, g->mu_min, g->mu_max);
         return -1;
     }
-    if (2.0 * dt * (g->p_alpha + g->p_beta) >= 1.0) {
-        snprintf(err, errlen, "p_alpha + p_beta = %g 1/s is above the limit %g 1/s at dt = %g s",
-                 g->p_alpha + g->p_beta, 0.5 / dt, dt);
+    if (g->delta_s >= 0.5 * (g->mu_max - g->mu_min)) {
+        snprintf(err, errlen, "delta_s = %g must be below half of muMax - muMin = %g", g->delta_s,
+                 0.5 * (g->mu_max - g->mu_min));
         return -1;
     }
-    ob->string = string;
-    ob->g = *g;
-    ob->J = J_TD;
-    ob->omega_c = omega_c;
-    ob->dt = dt;
-    ob->coulomb = ds_string_coulomb_scale(string);
-    ob->omega_hat = 0.0;
-    ob->e = ob->e_filt = 0.0;
-    ob->mu_s_hat = mu_s_0;
-    ob->mu_k_hat = mu_k_0;
-    ob->min_abs_prev = ob->min_abs = 0.0;
-    ob->gate = 0;
-    ds_string_set_friction(string, mu_s_0, mu_k_0);
     return 0;
+}
+
+/* ---------------------------------------------------------------- construction */
+
+static void copy_reset(DsObsCopy *c)
+{
+    c->omega_hat = c->tau_hat = 0.0;
+    c->e = c->e_filt = c->nu_filt = 0.0;
+    c->min_abs_prev = c->min_abs = 0.0;
+    c->cost = 0.0;
 }
 
 static double clamp(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
-void ds_observer_step(DsObserver *ob, double tau_m_meas, double omega_td_meas)
+/* The saturation of the paper, mu_s_hat >= mu_k_hat, with room for the lower twin when the
+ * twins run (l_s > 0). */
+static void saturate(DsObserver *o)
 {
-    const DsObserverGains *g = &ob->g;
-    const double dt = ob->dt;
-    const double e = ob->omega_hat - omega_td_meas;
-    ob->e = e;
-    ob->e_filt += g->tau_e > 0.0 ? (e - ob->e_filt) * (-expm1(-dt / g->tau_e)) : e - ob->e_filt;
+    const DsObserverGains *g = &o->g;
+    const double gap = g->l_s > 0.0 ? g->delta_s : 0.0;
+    o->mu_k_hat = clamp(o->mu_k_hat, g->mu_min, g->mu_max - gap);
+    o->mu_s_hat = clamp(o->mu_s_hat, o->mu_k_hat + gap, g->mu_max);
+}
 
-    /* (8): omega_hat' = a_0*(beta_hat(t,0) - omega_hat) + tau_m/J_TD - p_0*e, a_0 = Z_1/J_TD,
-     * i.e. (tau_m - tau_hat(t,0))/J_TD - p_0*e */
-    ob->omega_hat += dt * ((tau_m_meas - ds_string_tau_top(ob->string)) / ob->J - g->p0 * e);
+static void set_friction(DsObserver *o)
+{
+    const double ms = o->mu_s_hat, mk = o->mu_k_hat, d = o->g.delta_s;
+    ds_string_set_friction(o->ob.s, ms, mk);
+    ds_string_set_friction(o->tw_hi.s, ms + d, mk);
+    ds_string_set_friction(o->tw_lo.s, ms - d, mk);
+}
 
-    const DsInjection inj = {-dt * g->p_alpha * e, -dt * g->p_beta * e, -g->P0 * e, -g->P1 * e};
-    DsStepStats st;
-    ds_string_step_stats(ob->string, ob->omega_hat, &inj, &st);
-    ob->min_abs = st.min_abs_omega < ob->min_abs_prev ? st.min_abs_omega : ob->min_abs_prev;
-    ob->min_abs_prev = st.min_abs_omega;
-    ob->sw = st.static_weight / ob->coulomb;
-
-    /* (12)-(13), switched on min_x |omega_hat| against omega_c; J_TD*p_0*e_f is the low-passed
-     * surface-torque mismatch the injection compensates, and dividing by the Coulomb torque per
-     * unit friction factor makes l_s and l_k rates [1/s] (docs/observer.md). */
-    const double r = ob->J * (g->p0 > 0.0 ? g->p0 : 1.0) * ob->e_filt / ob->coulomb;
-    if (ob->min_abs > ob->omega_c) {
-        ob->gate = 1;
-        ob->mu_k_hat += dt * g->l_k * r;
-    } else if (st.static_weight > 0.0) {
-        /* mu_s acts only where the static bound holds a node back (around breakaway) */
-        ob->gate = 2;
-        ob->mu_s_hat += dt * g->l_s * r * (st.static_weight / ob->coulomb);
-    } else {
-        ob->gate = 0;
+DsObserver *ds_observer_create(const DsStringConfig *cfg, const DsSurvey *survey,
+                               const DsAllocator *al, double J_TD, double mu_s_0, double mu_k_0,
+                               const DsObserverGains *g, char *err, size_t errlen)
+{
+    if (ds_observer_check(J_TD, cfg->omega_c, mu_s_0, mu_k_0, g, err, errlen) != 0) return NULL;
+    DsStringConfig c = *cfg;
+    c.mu_s = mu_s_0;
+    c.mu_k = mu_k_0;
+    DsObserver *o = al->calloc_fn(1, sizeof(DsObserver));
+    if (!o) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
     }
-    ob->mu_k_hat = clamp(ob->mu_k_hat, g->mu_min, g->mu_max);
-    ob->mu_s_hat = clamp(ob->mu_s_hat, g->mu_min, g->mu_max);
-    if (ob->mu_s_hat < ob->mu_k_hat) ob->mu_s_hat = ob->mu_k_hat; /* saturation of the paper */
-    ds_string_set_friction(ob->string, ob->mu_s_hat, ob->mu_k_hat);
+    DsObsCopy *copies[3] = {&o->ob, &o->tw_hi, &o->tw_lo};
+    for (int k = 0; k < 3; k++) {
+        copies[k]->s = ds_string_create(&c, survey, al, err, errlen);
+        if (!copies[k]->s) {
+            ds_observer_free(o, al);
+            return NULL;
+        }
+    }
+    const double dt = ds_string_dt(o->ob.s);
+    const double Z = ds_string_section(o->ob.s, 0)->Z;
+    /* (8) is stepped explicitly with tau_hat(t,0) held over the two steps between top-node
+     * updates (as the plant's top drive), plus the p_0 term. */
+    if (J_TD < 4.0 * dt * Z + 2.0 * dt * g->p0 * J_TD || 2.0 * dt * g->p0 >= 1.0) {
+        snprintf(err, errlen,
+                 "J_TD = %g kg.m2 and p_0 = %g 1/s are beyond the explicit-coupling limit at "
+                 "dt = %g s (need J_TD >= 4*dt*Z + 2*dt*p_0*J_TD and 2*dt*p_0 < 1); raise J_TD "
+                 "or nCells, or lower p_0",
+                 J_TD, g->p0, dt);
+        ds_observer_free(o, al);
+        return NULL;
+    }
+    if (2.0 * dt * (g->p_alpha + g->p_beta) >= 1.0) {
+        snprintf(err, errlen, "p_alpha + p_beta = %g 1/s must be below %g 1/s at dt = %g s",
+                 g->p_alpha + g->p_beta, 0.5 / dt, dt);
+        ds_observer_free(o, al);
+        return NULL;
+    }
+    o->g = *g;
+    o->J = J_TD;
+    o->omega_c = cfg->omega_c;
+    o->dt = dt;
+    o->Z = Z;
+    o->coulomb = ds_string_coulomb_scale(o->ob.s);
+    o->c_nu = g->tau_nu > 0.0 ? -expm1(-dt / g->tau_nu) : 1.0;
+    o->c_e = g->tau_e > 0.0 ? -expm1(-dt / g->tau_e) : 1.0;
+    o->c_cost = -expm1(-dt / g->tau_cost);
+    for (int k = 0; k < 3; k++) copy_reset(copies[k]);
+    o->steps = 0;
+    o->t_band = 0.0;
+    o->newton = 0.0;
+    o->mu_s_hat = mu_s_0;
+    o->mu_k_hat = mu_k_0;
+    o->gate = 2;
+    saturate(o);
+    set_friction(o);
+    return o;
+}
+
+void ds_observer_free(DsObserver *o, const DsAllocator *al)
+{
+    if (!o) return;
+    ds_string_free(o->ob.s, al);
+    ds_string_free(o->tw_hi.s, al);
+    ds_string_free(o->tw_lo.s, al);
+    al->free_fn(o);
+}
+
+double ds_observer_dt(const DsObserver *o) { return o->dt; }
+double ds_observer_time(const DsObserver *o) { return (double)o->steps * o->dt; }
+
+/* ---------------------------------------------------------------- stepping */
+
+/* One step of one copy: the top drive (8) with its injection, the string (9)-(10) with its
+ * boundary injections, the filters. */
+static void copy_step(const DsObserver *o, DsObsCopy *c, double tau_m, double omega_meas)
+{
+    const DsObserverGains *g = &o->g;
+    const double dt = o->dt;
+    const double e = c->omega_hat - omega_meas;
+    c->e = e;
+    c->e_filt += (e - c->e_filt) * o->c_e;
+    c->nu_filt += (tau_m - c->tau_hat - c->nu_filt) * o->c_nu;
+    c->cost += (c->e_filt * c->e_filt - c->cost) * o->c_cost;
+
+    /* (8): omega_hat' = a_0*(beta_hat(t,0) - omega_hat) + tau_m/J_TD - p_0*e with a_0 = Z_1/J_TD,
+     * i.e. (tau_m - tau_hat(t,0))/J_TD - p_0*e */
+    c->omega_hat += dt * ((tau_m - c->tau_hat) / o->J - g->p0 * e);
+
+    const double top = -g->P0 * e + g->kappa * (c->nu_filt / o->Z - c->e_filt);
+    const DsInjection inj = {-dt * g->p_alpha * e, -dt * g->p_beta * e, top, -g->P1 * e};
+    DsStepStats st;
+    const long n_new = ds_string_steps_taken(c->s) + 1;
+    ds_string_step_stats(c->s, c->omega_hat, &inj, &st);
+    if ((n_new & 1) == 0) /* the top node was updated: Z_1*(omega_hat - beta_hat(t,0)) */
+        c->tau_hat = o->Z * (c->omega_hat - ds_string_beta_top(c->s));
+    c->min_abs = st.min_abs_omega < c->min_abs_prev ? st.min_abs_omega : c->min_abs_prev;
+    c->min_abs_prev = st.min_abs_omega;
+}
+
+void ds_observer_step(DsObserver *o, double tau_m_meas, double omega_td_meas)
+{
+    const DsObserverGains *g = &o->g;
+    const double dt = o->dt;
+    const int twins = g->l_s > 0.0;
+
+    copy_step(o, &o->ob, tau_m_meas, omega_td_meas);
+    if (twins) {
+        copy_step(o, &o->tw_hi, tau_m_meas, omega_td_meas);
+        copy_step(o, &o->tw_lo, tau_m_meas, omega_td_meas);
+    }
+    o->steps++;
+    const double t = (double)o->steps * dt;
+    /* min_abs covers the nodes of the last two steps, i.e. the whole string */
+    if (o->ob.min_abs <= o->omega_c) o->t_band = t;
+    o->gate = t - o->t_band <= g->gate_delay ? 2 : 1;
+
+    if (o->gate == 1) {
+        /* (13): J_TD*p_0*e_f is the low-passed surface-torque mismatch; over C it is the
+         * kinetic friction error in steady rotation. */
+        o->mu_k_hat += dt * g->l_k * o->J * g->p0 * o->ob.e_filt / o->coulomb;
+    } else if (twins) {
+        /* (12): Newton step on the mean of e_f^2 from the twins at mu_s_hat +- delta_s. A
+         * too-low mu_s_hat lets the observer's string break free early: the lower twin fits
+         * worse than the upper one and mu_s_hat grows. */
+        const double jh = o->tw_hi.cost, j0 = o->ob.cost, jl = o->tw_lo.cost;
+        const double d = g->delta_s, curv = jh - 2.0 * j0 + jl;
+        if (curv > 0.0) o->newton = -0.5 * d * (jh - jl) / curv;
+        else o->newton = jh < jl ? d : (jh > jl ? -d : 0.0);
+        if (t > g->t_start) o->mu_s_hat += dt * g->l_s * clamp(o->newton, -d, d);
+    }
+    saturate(o);
+    set_friction(o);
+}
+
+/* ---------------------------------------------------------------- state */
+
+#define COPY_SCALARS 8
+#define OBS_SCALARS 8
+
+static size_t string_bytes(const DsObserver *o) { return ds_string_state_size(o->ob.s); }
+
+size_t ds_observer_state_size(const DsObserver *o)
+{
+    return 3 * (string_bytes(o) + COPY_SCALARS * sizeof(double)) + OBS_SCALARS * sizeof(double);
+}
+
+static unsigned char *save_copy(const DsObsCopy *c, size_t nb, unsigned char *p)
+{
+    ds_string_state_save(c->s, p);
+    p += nb;
+    const double v[COPY_SCALARS] = {c->omega_hat, c->tau_hat, c->e,       c->e_filt,
+                                    c->nu_filt,   c->min_abs_prev, c->min_abs, c->cost};
+    memcpy(p, v, sizeof v);
+    return p + sizeof v;
+}
+
+static const unsigned char *load_copy(DsObsCopy *c, size_t nb, const unsigned char *p)
+{
+    ds_string_state_load(c->s, p);
+    p += nb;
+    double v[COPY_SCALARS];
+    memcpy(v, p, sizeof v);
+    c->omega_hat = v[0];
+    c->tau_hat = v[1];
+    c->e = v[2];
+    c->e_filt = v[3];
+    c->nu_filt = v[4];
+    c->min_abs_prev = v[5];
+    c->min_abs = v[6];
+    c->cost = v[7];
+    return p + sizeof v;
+}
+
+void ds_observer_state_save(const DsObserver *o, void *buf)
+{
+    const size_t nb = string_bytes(o);
+    unsigned char *p = buf;
+    p = save_copy(&o->ob, nb, p);
+    p = save_copy(&o->tw_hi, nb, p);
+    p = save_copy(&o->tw_lo, nb, p);
+    const double v[OBS_SCALARS] = {(double)o->steps, o->t_band,   o->newton,      o->mu_s_hat,
+                                   o->mu_k_hat,      (double)o->gate, 0.0, 0.0};
+    memcpy(p, v, sizeof v);
+}
+
+void ds_observer_state_load(DsObserver *o, const void *buf)
+{
+    const size_t nb = string_bytes(o);
+    const unsigned char *p = buf;
+    p = load_copy(&o->ob, nb, p);
+    p = load_copy(&o->tw_hi, nb, p);
+    p = load_copy(&o->tw_lo, nb, p);
+    double v[OBS_SCALARS];
+    memcpy(v, p, sizeof v);
+    o->steps = (long)v[0];
+    o->t_band = v[1];
+    o->newton = v[2];
+    o->mu_s_hat = v[3];
+    o->mu_k_hat = v[4];
+    o->gate = (int)v[5];
 }

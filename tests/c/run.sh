@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# C unit tests of the solver core (test_core) and the FMI-level driver test (test_fmi), built
+# C unit tests of the solver core (test_core), of the adaptive observer (test_observer) and the
+# FMI-level driver test (test_fmi), built
 # with AddressSanitizer + UndefinedBehaviorSanitizer into build/ctest/ and run.
 #
 #   tests/c/run.sh        from anywhere, after ./build.sh (which generates build/gen and .venv)
@@ -70,6 +71,7 @@ runtest() {
 
 CORE_SRCS=(fmu_src/core/*.c)
 if build test_core tests/c/test_core.c "${CORE_SRCS[@]}"; then runtest test_core; fi
+if build test_observer tests/c/test_observer.c "${CORE_SRCS[@]}"; then runtest test_observer; fi
 if build test_fmi tests/c/test_fmi.c "${MODEL_SRCS[@]}"; then runtest test_fmi; fi
 
 if [ $status -eq 0 ]; then echo "== C tests: all passed"; else echo "== C tests: FAILED"; fi

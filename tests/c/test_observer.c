@@ -1,0 +1,289 @@
+/* Unit tests of the adaptive observer (fmu_src/core/observer.[ch]), no FMI. Built and run under
+ * ASan + UBSan by tests/c/run.sh. Every check prints one PASS or FAIL line; the exit status is
+ * the number of failures (capped).
+ *
+ *   a. without friction the state estimate converges (docs/observer.md, "Convergence without
+ *      friction"): an observer started at rest on a running plant forgets its initial error
+ *   b. with the true friction and the plant's own inputs the observer tracks the bit speed
+ *   c. validation messages name the parameter and its limit
+ *   d. state save/load round trip continues bit for bit; l_s = 0 freezes mu_s
+ *   e. the saturation mu_s_hat >= mu_k_hat + delta_s (l_s > 0) holds under a driving error
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "drillstring.h"
+#include "observer.h"
+#include "rig.h"
+#include "survey.h"
+
+#define PI 3.14159265358979323846
+
+#include "check.h"
+
+static const DsAllocator AL = {calloc, free};
+
+static DsStringConfig ref_config(double mu_s, double mu_k)
+{
+    DsStringConfig c;
+    memset(&c, 0, sizeof c);
+    c.n_sections = 2;
+    c.sec[0] = (DsSection){2270.0, 0.146529, 0.123024, 61e9, 7850.0};
+    c.sec_name[0] = "pipe";
+    c.sec[1] = (DsSection){230.0, 0.2019, 0.1079, 67e9, 7850.0};
+    c.sec_name[1] = "bha";
+    c.mu_s = mu_s;
+    c.mu_k = mu_k;
+    c.omega_c = 14.0 * 2.0 * PI / 60.0;
+    c.k_t = 0.1;
+    c.normal_force = DS_NF_GRAVITY;
+    c.mud_density = 1200.0;
+    c.n_cells = 1000;
+    c.sync_step = 0.01;
+    return c;
+}
+
+static DsObserverGains default_gains(void)
+{
+    DsObserverGains g;
+    memset(&g, 0, sizeof g);
+    g.p0 = 1.0;
+    g.tau_nu = 0.05;
+    g.tau_e = 1.0;
+    g.l_k = 0.05;
+    g.l_s = 0.02;
+    g.delta_s = 0.02;
+    g.tau_cost = 60.0;
+    g.t_start = 30.0;
+    g.mu_min = 0.01;
+    g.mu_max = 2.0;
+    return g;
+}
+
+typedef struct Plant {
+    DsSurvey sv;
+    DsString *s;
+    DsRig rig;
+    int K; /* solver steps per 0.01 s sample */
+} Plant;
+
+static void plant_make(Plant *p, double mu_s, double mu_k)
+{
+    char err[512];
+    if (ds_survey_builtin_wellb(&p->sv, &AL, err, sizeof err) != 0) exit(98);
+    DsStringConfig c = ref_config(mu_s, mu_k);
+    p->s = ds_string_create(&c, &p->sv, &AL, err, sizeof err);
+    const DsTopDriveConfig td = {2900.0, 38000.0, 100000.0, 1.0};
+    if (!p->s || ds_rig_init(&p->rig, p->s, &td, DS_CONTROL_PI, err, sizeof err) != 0) {
+        fprintf(stderr, "plant: %s\n", err);
+        exit(98);
+    }
+    p->K = (int)(0.01 / ds_string_dt(p->s) + 0.5);
+}
+
+static void plant_free(Plant *p)
+{
+    ds_string_free(p->s, &AL);
+    ds_survey_free(&p->sv, &AL);
+}
+
+/* One 0.01 s sample: returns the measured (tau_m over the last step, omega_td) at its end. */
+static void plant_sample(Plant *p, double *tau_m, double *omega)
+{
+    for (int k = 0; k < p->K; k++) ds_rig_step(&p->rig, 2.0 * PI, 0.0);
+    *tau_m = p->rig.tau_m;
+    *omega = p->rig.td.omega;
+}
+
+static DsObserver *make_observer(const DsSurvey *sv, double mu_s, double mu_k, DsObserverGains g)
+{
+    char err[512];
+    DsStringConfig c = ref_config(mu_s, mu_k);
+    DsObserver *o = ds_observer_create(&c, sv, &AL, 2900.0, mu_s, mu_k, &g, err, sizeof err);
+    if (!o) {
+        fprintf(stderr, "observer: %s\n", err);
+        exit(98);
+    }
+    return o;
+}
+
+/* Feed one sample (held over it) to the observer. */
+static void obs_sample(DsObserver *o, int K, double tau_m, double omega)
+{
+    for (int k = 0; k < K; k++) ds_observer_step(o, tau_m, omega);
+}
+
+static void test_no_friction(void)
+{
+    Plant p;
+    plant_make(&p, 0.0, 0.0);
+    double tm = 0.0, w = 0.0;
+    for (int n = 0; n < 1000; n++) plant_sample(&p, &tm, &w); /* 10 s: plant spun up, twisted */
+    DsObserverGains g = default_gains();
+    g.l_s = g.l_k = 0.0;
+    g.mu_min = 0.0;
+    DsObserver *o = make_observer(&p.sv, 0.0, 0.0, g);
+    double err_first = 0.0, err_last = 0.0;
+    for (int n = 0; n < 6000; n++) {
+        obs_sample(o, p.K, tm, w);
+        plant_sample(&p, &tm, &w);
+        const double d = ds_string_summary(o->ob.s).omega_bit - ds_string_summary(p.s).omega_bit;
+        if (n < 500) err_first += d * d;
+        if (n >= 5500) err_last += d * d;
+    }
+    err_first = sqrt(err_first / 500.0);
+    err_last = sqrt(err_last / 500.0);
+    check(err_first > 0.5 && err_last < 0.01 * err_first,
+          "no friction: bit-speed error of an observer started at rest on a running plant "
+          "falls from %.3g rad/s (first 5 s) to %.3g rad/s (after 55 s), below 1%%",
+          err_first, err_last);
+    ds_observer_free(o, &AL);
+    plant_free(&p);
+}
+
+static void test_tracking(void)
+{
+    Plant p;
+    plant_make(&p, 0.34, 0.187);
+    DsObserverGains g = default_gains();
+    g.l_s = g.l_k = 0.0;
+    DsObserver *o = make_observer(&p.sv, 0.34, 0.187, g);
+    double tm = 0.0, w = 0.0, e2 = 0.0, s2 = 0.0;
+    long n2 = 0;
+    for (int n = 0; n < 6000; n++) {
+        obs_sample(o, p.K, tm, w);
+        plant_sample(&p, &tm, &w);
+        if (n >= 2000) {
+            const double wb = ds_string_summary(p.s).omega_bit;
+            const double d = ds_string_summary(o->ob.s).omega_bit - wb;
+            e2 += d * d;
+            s2 += wb * wb;
+            n2++;
+        }
+    }
+    const double rms = sqrt(e2 / n2) * 30.0 / PI, sig = sqrt(s2 / n2) * 30.0 / PI;
+    check(rms < 20.0 && sig > 60.0,
+          "true friction, noise-free: bit-speed RMS error %.2f rpm over 20-60 s (bit speed RMS "
+          "%.1f rpm; bound 20 rpm)", rms, sig);
+    check(o->mu_s_hat == 0.34 && o->mu_k_hat == 0.187,
+          "l_s = l_k = 0 keeps the estimates at their initial values");
+    ds_observer_free(o, &AL);
+    plant_free(&p);
+}
+
+static void expect_error(const char *what, DsObserverGains g, double J, double mu_s_0,
+                         double mu_k_0, const char *needle)
+{
+    char err[512] = "";
+    DsSurvey sv;
+    if (ds_survey_builtin_wellb(&sv, &AL, err, sizeof err) != 0) exit(98);
+    DsStringConfig c = ref_config(mu_s_0, mu_k_0);
+    DsObserver *o = ds_observer_create(&c, &sv, &AL, J, mu_s_0, mu_k_0, &g, err, sizeof err);
+    check(o == NULL && strstr(err, needle) != NULL, "%s is refused: \"%s\"", what, err);
+    ds_observer_free(o, &AL);
+    ds_survey_free(&sv, &AL);
+}
+
+static void test_validation(void)
+{
+    DsObserverGains g = default_gains();
+    g.p0 = -1.0;
+    expect_error("p_0 < 0", g, 2900.0, 0.3, 0.2, "p_0 = -1 must be >= 0");
+    g = default_gains();
+    g.delta_s = 0.0;
+    expect_error("delta_s = 0", g, 2900.0, 0.3, 0.2, "delta_s = 0 must be > 0");
+    g = default_gains();
+    g.tau_cost = NAN;
+    expect_error("NaN costTimeConstant", g, 2900.0, 0.3, 0.2, "costTimeConstant = nan is not finite");
+    g = default_gains();
+    g.mu_min = 0.5;
+    g.mu_max = 0.4;
+    expect_error("muMin >= muMax", g, 2900.0, 0.3, 0.2, "muMin = 0.5 must be below muMax = 0.4");
+    expect_error("mu_k_0 > mu_s_0", default_gains(), 2900.0, 0.2, 0.3,
+                 "mu_k_0 = 0.3 must not exceed mu_s_0 = 0.2");
+    expect_error("mu_s_0 above muMax", default_gains(), 2900.0, 3.0, 0.2,
+                 "must lie in [muMin, muMax]");
+    g = default_gains();
+    g.p0 = 700.0;
+    expect_error("p_0 beyond the explicit-coupling limit", g, 2900.0, 0.3, 0.2,
+                 "explicit-coupling limit");
+    expect_error("J_TD = 0", default_gains(), 0.0, 0.3, 0.2, "J_TD = 0 must be > 0");
+}
+
+static void test_state_roundtrip(void)
+{
+    Plant p;
+    plant_make(&p, 0.34, 0.187);
+    DsObserverGains g = default_gains();
+    g.t_start = 1.0;
+    g.tau_cost = 2.0;
+    DsObserver *o = make_observer(&p.sv, 0.30, 0.20, g);
+    double tm = 0.0, w = 0.0;
+    for (int n = 0; n < 800; n++) {
+        obs_sample(o, p.K, tm, w);
+        plant_sample(&p, &tm, &w);
+    }
+    const size_t sz = ds_observer_state_size(o);
+    void *buf = calloc(1, sz);
+    ds_observer_state_save(o, buf);
+    double in_t[200], in_w[200], a_s[200], a_k[200], a_b[200];
+    for (int n = 0; n < 200; n++) {
+        in_t[n] = tm;
+        in_w[n] = w;
+        obs_sample(o, p.K, tm, w);
+        plant_sample(&p, &tm, &w);
+        a_s[n] = o->mu_s_hat;
+        a_k[n] = o->mu_k_hat;
+        a_b[n] = ds_string_summary(o->ob.s).omega_bit;
+    }
+    ds_observer_state_load(o, buf);
+    int same = 1;
+    for (int n = 0; n < 200; n++) {
+        obs_sample(o, p.K, in_t[n], in_w[n]);
+        same &= a_s[n] == o->mu_s_hat && a_k[n] == o->mu_k_hat &&
+                a_b[n] == ds_string_summary(o->ob.s).omega_bit;
+    }
+    check(same, "state save/load: the 2 s after a restore repeat bit for bit (mu_s_hat %.4f, "
+                "mu_k_hat %.4f at 10 s)", a_s[199], a_k[199]);
+    check(a_s[199] != 0.30 && a_k[199] != 0.20, "both laws moved the estimates within 10 s");
+    free(buf);
+    ds_observer_free(o, &AL);
+    plant_free(&p);
+}
+
+static void test_saturation(void)
+{
+    DsSurvey sv;
+    char err[256];
+    if (ds_survey_builtin_wellb(&sv, &AL, err, sizeof err) != 0) exit(98);
+    DsObserverGains g = default_gains();
+    g.l_k = 50.0; /* a large kinetic rate driven by a constant error */
+    DsObserver *o = make_observer(&sv, 0.30, 0.20, g);
+    const int K = (int)(0.01 / ds_observer_dt(o) + 0.5);
+    int ok = 1;
+    for (int n = 0; n < 3000; n++) {
+        /* a motor torque far above the string's friction spins the observer up; the
+         * measured speed stays at 0, so e > 0 drives mu_k_hat up */
+        obs_sample(o, K, 60000.0, 0.0);
+        ok &= o->mu_s_hat >= o->mu_k_hat + g.delta_s - 1e-15 && o->mu_k_hat <= g.mu_max &&
+              o->mu_s_hat <= g.mu_max && isfinite(o->mu_s_hat);
+    }
+    check(ok && o->mu_k_hat > 0.5,
+          "saturation: mu_s_hat >= mu_k_hat + delta_s at every sample while mu_k_hat is driven "
+          "to %.3f", o->mu_k_hat);
+    ds_observer_free(o, &AL);
+    ds_survey_free(&sv, &AL);
+}
+
+int main(void)
+{
+    test_no_friction();
+    test_tracking();
+    test_validation();
+    test_state_roundtrip();
+    test_saturation();
+    printf("%d passed, %d failed\n", n_pass, n_fail);
+    return n_fail > 100 ? 100 : n_fail;
+}
