@@ -11,7 +11,7 @@ cd "$(dirname "$0")"
 ROOT=$PWD
 VENV=$ROOT/.venv
 PY=$VENV/bin/python
-MODELS=(DrillString)
+MODELS=(DrillString FrictionObserver)
 
 setup_venv() {
     if [ ! -x "$PY" ]; then

@@ -1,0 +1,166 @@
+/* FrictionObserver.fmu: maps the variables of modelDescription/FrictionObserver.xml onto the
+ * adaptive observer of the solver core (observer.h). No physics here, no FMI calls: the shared
+ * layer does the rest. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "FrictionObserver_vars.h"
+#include "model_common.h"
+#include "observer.h"
+
+typedef struct Model {
+    DsAllocator al;
+    DsSurvey survey;
+    DsObserver *obs;
+} Model;
+
+static void destroy(void *mp, const FmuEnv *env)
+{
+    Model *m = mp;
+    (void)env;
+    if (!m) return;
+    ds_observer_free(m->obs, &m->al);
+    ds_survey_free(&m->survey, &m->al);
+    m->al.free_fn(m);
+}
+
+static void *create(void *vp, const FmuEnv *env)
+{
+    FrictionObserverVars *v = vp;
+    char err[1200];
+    Model *m = env->calloc_fn(1, sizeof(Model));
+    if (!m) {
+        env->log(env, FMU_LOG_ERROR, "logStatusError", "out of memory");
+        return NULL;
+    }
+    m->al.calloc_fn = env->calloc_fn;
+    m->al.free_fn = env->free_fn;
+
+    DsStringConfig cfg;
+    const DsSection mids[6] = {
+        {v->midSection_1_length, v->midSection_1_od, v->midSection_1_id, v->midSection_1_G, v->midSection_1_rho},
+        {v->midSection_2_length, v->midSection_2_od, v->midSection_2_id, v->midSection_2_G, v->midSection_2_rho},
+        {v->midSection_3_length, v->midSection_3_od, v->midSection_3_id, v->midSection_3_G, v->midSection_3_rho},
+        {v->midSection_4_length, v->midSection_4_od, v->midSection_4_id, v->midSection_4_G, v->midSection_4_rho},
+        {v->midSection_5_length, v->midSection_5_od, v->midSection_5_id, v->midSection_5_G, v->midSection_5_rho},
+        {v->midSection_6_length, v->midSection_6_od, v->midSection_6_id, v->midSection_6_G, v->midSection_6_rho},
+    };
+    static const char *mid_names[6] = {"midSection[1]", "midSection[2]", "midSection[3]",
+                                       "midSection[4]", "midSection[5]", "midSection[6]"};
+    const DsSection pipe = {0.0, v->pipe_od, v->pipe_id, v->pipe_G, v->pipe_rho};
+    const DsSection bha = {v->bha_length, v->bha_od, v->bha_id, v->bha_G, v->bha_rho};
+    if (model_string_config(&cfg, v->bitDepth, &pipe, mids, mid_names, v->nMidSections, &bha,
+                            err, sizeof err) != 0)
+        goto fail;
+    /* The string is checked with the initial guesses as its friction factors. */
+    cfg.mu_s = v->mu_s_0;
+    cfg.mu_k = v->mu_k_0;
+    cfg.omega_c = v->omega_c;
+    cfg.k_t = v->k_t;
+    cfg.normal_force = (DsNormalForceModel)v->normalForceModel;
+    cfg.mud_density = v->mudDensity;
+    cfg.n_cells = v->nCells;
+    cfg.sync_step = MODEL_SYNC_STEP;
+    const DsObserverGains g = {
+        .p0 = v->p_0,
+        .P0 = v->P_0,
+        .p_alpha = v->p_alpha,
+        .p_beta = v->p_beta,
+        .P1 = v->P_1,
+        .kappa = v->kappa,
+        .tau_nu = v->nuFilterTimeConstant,
+        .tau_e = v->eFilterTimeConstant,
+        .l_k = v->l_k,
+        .l_s = v->l_s,
+        .delta_s = v->delta_s,
+        .tau_cost = v->costTimeConstant,
+        .t_start = v->adaptStart,
+        .gate_delay = v->gateDelay,
+        .mu_min = v->muMin,
+        .mu_max = v->muMax,
+    };
+    /* gains first: their messages name the observer's own parameters */
+    if (ds_observer_check(v->J_TD, v->omega_c, v->mu_s_0, v->mu_k_0, &g, err, sizeof err) != 0)
+        goto fail;
+    if (ds_string_check(&cfg, NULL, err, sizeof err) != 0) goto fail;
+    if (model_load_survey(&m->survey, v->surveyFile, env, &m->al, err, sizeof err) != 0) goto fail;
+    m->obs = ds_observer_create(&cfg, &m->survey, &m->al, v->J_TD, v->mu_s_0, v->mu_k_0, &g, err,
+                                sizeof err);
+    if (!m->obs) goto fail;
+    model_log_grid(m->obs->ob.s, env);
+    env->log(env, FMU_LOG_OK, "logEvents",
+             "observer: Coulomb torque per unit friction factor %.6g N.m; twins at mu_s_hat "
+             "+- %g %s",
+             m->obs->coulomb, g.delta_s, g.l_s > 0.0 ? "(adaptation of mu_s on)" : "(not run: l_s = 0)");
+    return m;
+fail:
+    env->log(env, FMU_LOG_ERROR, "logStatusError", "%s", err);
+    destroy(m, env);
+    return NULL;
+}
+
+static double solver_step(const void *mp) { return ds_observer_dt(((const Model *)mp)->obs); }
+
+static void step(void *mp, const void *vp)
+{
+    Model *m = mp;
+    const FrictionObserverVars *v = vp;
+    ds_observer_step(m->obs, v->tau_m_meas, v->omega_td_meas);
+}
+
+static void outputs(const void *mp, void *vp)
+{
+    const Model *m = mp;
+    FrictionObserverVars *v = vp;
+    const DsObserver *o = m->obs;
+    const DsString *s = o->ob.s;
+    const DsStringSummary q = ds_string_summary(s);
+    v->mu_s_hat = o->mu_s_hat;
+    v->mu_k_hat = o->mu_k_hat;
+    v->omega_bit_hat = q.omega_bit;
+    v->tau_surface_hat = o->ob.tau_hat;
+    v->omega_td_hat = o->ob.omega_hat;
+    v->e = o->ob.e;
+    v->e_filt = o->ob.e_filt;
+    v->min_omega_hat = q.min_omega;
+    v->stuck_fraction_hat = q.stuck_fraction;
+    v->gate = (double)o->gate;
+    v->cost = o->ob.cost;
+    v->newtonStep = o->newton;
+    model_grid_facts(s, &v->solverStep, &v->nNodes, &v->stringLengthModel, &v->travelTime);
+    v->coulombScale = o->coulomb;
+}
+
+static size_t state_size(const void *mp) { return ds_observer_state_size(((const Model *)mp)->obs); }
+
+static void state_save(const void *mp, void *buf)
+{
+    ds_observer_state_save(((const Model *)mp)->obs, buf);
+}
+
+static void state_load(void *mp, const void *buf)
+{
+    ds_observer_state_load(((Model *)mp)->obs, buf);
+}
+
+static const FmuModel MODEL = {
+    FRICTIONOBSERVER_MODEL_NAME,
+    FRICTIONOBSERVER_GUID,
+    FrictionObserver_var_table,
+    sizeof FrictionObserver_var_table / sizeof FrictionObserver_var_table[0],
+    sizeof(FrictionObserverVars),
+    FRICTIONOBSERVER_STRING_CAPACITY,
+    FrictionObserver_log_categories,
+    sizeof FrictionObserver_log_categories / sizeof FrictionObserver_log_categories[0],
+    create,
+    destroy,
+    solver_step,
+    step,
+    outputs,
+    state_size,
+    state_save,
+    state_load,
+};
+
+const FmuModel *fmu_model(void) { return &MODEL; }
