@@ -1,0 +1,310 @@
+"""The adaptive observer (paper section III, Algorithm 1) as an estimator.
+
+:func:`estimate` feeds a recorded log through ``dist/FrictionObserver.fmu`` (offline: one
+``fmi2DoStep`` per sample with the sample's measured motor torque and top-drive speed held over
+it) and takes the estimate of Algorithm 1, "the limit of the adaptation", as **the mean of
+mu_s_hat and mu_k_hat over the final ``final_fraction`` of the record** (default: its second
+half). :func:`estimate_online` runs the same FMU in the harness's co-simulation master beside
+the plant FMU (plant -> noise -> observer); on the same noisy data both modes give the same
+numbers, sample for sample.
+
+The observer's design (laws, gains, why it converges, the record length it needs) is in
+``docs/observer.md``. The short version: the observer is a copy of the plant, driven by the
+measured motor torque and corrected by the speed error e = omega_td_hat - omega_td_meas; mu_k
+adapts by law (13) while the whole string is kinematic, mu_s by law (12) while a node is in the
+stick band, with the slope of the fit measured by two twin observers at mu_s_hat +- delta_s.
+It needs long records: 600 s (default in the campaigns), the estimate averaged over 300-600 s.
+
+Initial guesses (the FMU's ``mu_k_0``, ``mu_s_0``): unless given, ``mu_k_0`` is the mean
+measured motor torque over the observer's Coulomb torque per unit friction factor
+(``coulombScale``, from the string and survey parameters of the record), which is what mu_k
+would be if the string rotated steadily; ``mu_s_0 = 1.5*mu_k_0``. Both use only the record.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from harness.cosim import Connection, CoSimulation, CosimResult, FmuBlock
+from harness.fmu import FmuError, FmuRunner, StartValue, default_fmu, get_runner
+from harness.record import Record
+
+from .base import EstimationError, FrictionEstimate
+
+#: Outputs recorded at every sample (the convergence history).
+HISTORY = ("mu_s_hat", "mu_k_hat", "omega_bit_hat", "tau_surface_hat", "omega_td_hat", "e",
+           "gate")
+#: Never passed on from a plant parameter set: the unknowns. (The observer FMU has no PI
+#: parameters either: the motor torque is measured.)
+_NOT_SHARED = ("mu_s", "mu_k")
+MU_S_RATIO = 1.5
+
+
+@dataclass
+class ObserverConfig:
+    """How :func:`estimate` runs the observer.
+
+    Attributes
+    ----------
+    gains : dict
+        FMU parameters of the observer (``p_0``, ``l_k``, ``l_s``, ``delta_s``, ...); unset ones
+        keep the FMU's defaults (docs/observer.md, "Gains").
+    mu_s_0, mu_k_0 : float or None
+        Initial guesses; None derives them from the record (module docstring).
+    final_fraction : float
+        The estimate is the mean over the last ``final_fraction`` of the record (0 < f <= 1).
+    min_duration : float
+        Records shorter than this [s] are refused: the adaptation has not settled (see
+        docs/observer.md, "Record length").
+    fmu : path, optional
+        The observer FMU (default ``dist/FrictionObserver.fmu``).
+    """
+
+    gains: dict[str, float] = field(default_factory=dict)
+    mu_s_0: float | None = None
+    mu_k_0: float | None = None
+    final_fraction: float = 0.5
+    min_duration: float = 60.0
+    fmu: str | Path | None = None
+
+
+def observer_fmu(config: ObserverConfig | None = None) -> FmuRunner:
+    """This process's runner of the observer FMU (loaded once)."""
+    path = config.fmu if config is not None and config.fmu is not None else default_fmu(
+        "FrictionObserver")
+    return get_runner(path)
+
+
+def shared_parameters(record: Record, runner: FmuRunner) -> dict[str, StartValue]:
+    """The record's well/string/top-drive parameters that the observer FMU also has.
+
+    The observer's string, survey, damping, top-drive inertia and omega_c parameters carry the
+    plant's names, units and defaults, so the record's effective plant parameters apply as is.
+    """
+    names = {v.name for v in runner.md.modelVariables if v.causality == "parameter"}
+    out: dict[str, StartValue] = {}
+    for source in (record.parameters, record.start_values):
+        for k, v in source.items():
+            if k in names and k not in _NOT_SHARED and k not in out:
+                out[k] = v
+    return out
+
+
+def coulomb_scale(runner: FmuRunner, parameters: Mapping[str, StartValue]) -> float:
+    """Coulomb torque of the string per unit friction factor [N*m] (the FMU's coulombScale)."""
+    runner.start(dict(parameters))
+    return float(runner.get_real(["coulombScale"])[0])
+
+
+def initial_guesses(record: Record, c_scale: float) -> tuple[float, float]:
+    """(mu_s_0, mu_k_0) from the record: mean(tau_m)/C and 1.5 times that."""
+    mu_k_0 = float(np.mean(record.tau_m)) / c_scale
+    if not math.isfinite(mu_k_0) or mu_k_0 <= 0.0:
+        raise EstimationError(
+            f"the mean motor torque {np.mean(record.tau_m):.4g} N.m gives no positive initial "
+            "guess of mu_k; give mu_k_0 and mu_s_0")
+    return MU_S_RATIO * mu_k_0, mu_k_0
+
+
+def start_values(record: Record, config: ObserverConfig | None = None,
+                 runner: FmuRunner | None = None) -> dict[str, StartValue]:
+    """Every start value the observer FMU gets for ``record`` (parameters, gains, guesses)."""
+    cfg = config or ObserverConfig()
+    runner = runner or observer_fmu(cfg)
+    sv: dict[str, StartValue] = shared_parameters(record, runner)
+    sv.update(cfg.gains)
+    mu_s_0, mu_k_0 = cfg.mu_s_0, cfg.mu_k_0
+    if mu_s_0 is None or mu_k_0 is None:
+        g_s, g_k = initial_guesses(record, coulomb_scale(runner, sv))
+        mu_s_0 = g_s if mu_s_0 is None else mu_s_0
+        mu_k_0 = g_k if mu_k_0 is None else mu_k_0
+    sv["mu_s_0"] = float(mu_s_0)
+    sv["mu_k_0"] = float(mu_k_0)
+    return sv
+
+
+def run_offline(record: Record, start: Mapping[str, StartValue], runner: FmuRunner,
+                outputs: Sequence[str] = HISTORY) -> dict[str, np.ndarray]:
+    """Feed the record through the observer: at sample k the inputs are the record's samples k,
+    held over [t_k, t_k+1]; outputs are read at every sample time (from t = 0)."""
+    fs = float(record.sample_rate)
+    h = 1.0 / fs
+    n = len(record.time) - 1
+    if n < 1:
+        raise EstimationError("the record has fewer than two samples")
+    runner.start(dict(start))
+    fmu = runner.fmu
+    c = fmu.component
+    set_real = fmu._functions["fmi2SetReal"]
+    do_step = fmu._functions["fmi2DoStep"]
+    get_real = fmu._functions["fmi2GetReal"]
+    in_vr = (ctypes.c_uint * 2)(runner.vr("tau_m_meas"), runner.vr("omega_td_meas"))
+    out_vr = (ctypes.c_uint * len(outputs))(*[runner.vr(x) for x in outputs])
+    u = np.ascontiguousarray(np.column_stack([record.tau_m, record.omega_td]), dtype=np.float64)
+    if not np.all(np.isfinite(u)):
+        raise EstimationError("the record's tau_m or omega_td is not finite")
+    data = np.empty((n + 1, len(outputs)))
+    dptr = ctypes.POINTER(ctypes.c_double)
+    ubase, ustride = u.ctypes.data, u.strides[0]
+    dbase, dstride = data.ctypes.data, data.strides[0]
+    log = runner.log.messages
+    m = len(outputs)
+    if get_real(c, out_vr, m, ctypes.cast(dbase, dptr)) > 1:
+        raise FmuError("fmi2GetReal", runner.log.errors_since(0))
+    for k in range(n):
+        mark = len(log)
+        if set_real(c, in_vr, 2, ctypes.cast(ubase + k * ustride, dptr)) > 1:
+            raise FmuError("fmi2SetReal(inputs)", runner.log.errors_since(mark))
+        if do_step(c, k * h, h, 1) > 1:
+            raise FmuError("fmi2DoStep", runner.log.errors_since(mark))
+        if get_real(c, out_vr, m, ctypes.cast(dbase + (k + 1) * dstride, dptr)) > 1:
+            raise FmuError("fmi2GetReal", runner.log.errors_since(mark))
+    runner.time = n * h
+    out = {name: data[:, j].copy() for j, name in enumerate(outputs)}
+    out["time"] = np.arange(n + 1) * h
+    return out
+
+
+def limit(time: np.ndarray, mu_s: np.ndarray, mu_k: np.ndarray,
+          final_fraction: float) -> tuple[float, float, dict[str, float]]:
+    """Algorithm 1's limit: the means over the last ``final_fraction`` of the record."""
+    if not 0.0 < final_fraction <= 1.0:
+        raise ValueError(f"final_fraction must be in (0, 1], got {final_fraction}")
+    t0 = time[-1] - final_fraction * (time[-1] - time[0])
+    w = time >= t0
+    info = {"window_start": float(t0), "window_end": float(time[-1]),
+            "mu_s_std_in_window": float(np.std(mu_s[w])),
+            "mu_k_std_in_window": float(np.std(mu_k[w])),
+            "mu_s_final": float(mu_s[-1]), "mu_k_final": float(mu_k[-1])}
+    return float(np.mean(mu_s[w])), float(np.mean(mu_k[w])), info
+
+
+def _finish(history: dict[str, np.ndarray], start: Mapping[str, StartValue],
+            cfg: ObserverConfig, runtime: float, mode: str) -> FrictionEstimate:
+    mu_s, mu_k, info = limit(history["time"], history["mu_s_hat"], history["mu_k_hat"],
+                             cfg.final_fraction)
+    gate = history.get("gate")
+    diag: dict[str, Any] = {
+        "mode": mode,
+        "history": history,
+        "start_values": dict(start),
+        "mu_s_0": start["mu_s_0"],
+        "mu_k_0": start["mu_k_0"],
+        "final_fraction": cfg.final_fraction,
+        **info,
+    }
+    if gate is not None:
+        diag["kinematic_share"] = float(np.mean(gate[1:] == 1.0))
+    return FrictionEstimate(method="observer", mu_s=mu_s, mu_k=mu_k, omega_c=None,
+                            runtime=runtime, diagnostics=diag)
+
+
+def estimate(record: Record, config: ObserverConfig | None = None) -> FrictionEstimate:
+    """Estimate mu_s and mu_k from a record with the adaptive observer (offline).
+
+    Parameters
+    ----------
+    record : Record
+        tau_m [N*m] and omega_td [rad/s] at a fixed sample rate (100 Hz in the campaigns), from
+        rest or not, and the string/survey/top-drive parameters (``record.parameters``); its
+        ``omega_c`` is known to this method (Table I).
+    config : ObserverConfig, optional
+        Gains, initial guesses, averaging window.
+
+    Returns
+    -------
+    FrictionEstimate
+        ``mu_s``, ``mu_k`` (``omega_c`` None: known, not estimated). ``diagnostics``: ``history``
+        (time [s] and every sample of mu_s_hat, mu_k_hat, omega_bit_hat [rad/s],
+        tau_surface_hat [N*m], omega_td_hat [rad/s], e [rad/s], gate), ``mu_s_0``/``mu_k_0``,
+        the averaging window (``window_start``, ``window_end`` [s]), the spread of the estimates
+        inside it, the final values, ``kinematic_share`` (time share of law 13),
+        ``start_values`` (what the FMU was given) and ``mode`` ("offline").
+    """
+    cfg = config or ObserverConfig()
+    if record.duration < cfg.min_duration:
+        raise EstimationError(
+            f"the record lasts {record.duration:g} s; the observer needs at least "
+            f"{cfg.min_duration:g} s (600 s recommended, docs/observer.md)")
+    t0 = _time.perf_counter()
+    runner = observer_fmu(cfg)
+    start = start_values(record, cfg, runner)
+    history = run_offline(record, start, runner)
+    return _finish(history, start, cfg, _time.perf_counter() - t0, "offline")
+
+
+@dataclass
+class OnlineRun:
+    """What :func:`estimate_online` returns: the estimate and the co-simulation result."""
+
+    estimate: FrictionEstimate
+    result: CosimResult
+
+
+def estimate_online(
+    plant_start_values: Mapping[str, StartValue],
+    stop_time: float,
+    *,
+    sigma: Mapping[str, float] | None = None,
+    seed: int = 0,
+    config: ObserverConfig | None = None,
+    observer_start_values: Mapping[str, StartValue] | None = None,
+    step: float = 0.01,
+    plant_fmu: str | Path | None = None,
+) -> OnlineRun:
+    """Run the observer live beside the plant in the co-simulation master.
+
+    plant -> (white noise of ``sigma[channel]`` [N*m, rad/s], seed ``seed``) -> observer, at the
+    communication step ``step`` [s]. The noise streams are those of
+    :func:`harness.noise.add_noise` for "tau_m" and "omega_td", so with ``sigma`` taken from a
+    noisy record's ``record.noise["sigma"]`` the observer sees exactly that record.
+
+    ``observer_start_values`` are the observer FMU's start values (use :func:`start_values` of
+    the offline record for an exact comparison); otherwise the plant's shared parameters, the
+    config's gains and its initial guesses (the FMU defaults when None: an online observer
+    cannot use the mean torque of a record it has not seen yet).
+    """
+    cfg = config or ObserverConfig()
+    runner = observer_fmu(cfg)
+    if observer_start_values is None:
+        names = {v.name for v in runner.md.modelVariables if v.causality == "parameter"}
+        obs_sv: dict[str, StartValue] = {k: v for k, v in plant_start_values.items()
+                                         if k in names and k not in _NOT_SHARED}
+        obs_sv.update(cfg.gains)
+        if cfg.mu_s_0 is not None:
+            obs_sv["mu_s_0"] = cfg.mu_s_0
+        if cfg.mu_k_0 is not None:
+            obs_sv["mu_k_0"] = cfg.mu_k_0
+    else:
+        obs_sv = dict(observer_start_values)
+    sigma = dict(sigma or {})
+    plant = FmuBlock("plant", plant_fmu if plant_fmu is not None else default_fmu("DrillString"),
+                     dict(plant_start_values), outputs=["tau_m", "omega_td", "omega_bit"])
+    observer = FmuBlock("observer", runner, obs_sv, outputs=list(HISTORY),
+                        inputs=["tau_m_meas", "omega_td_meas"])
+    sim = CoSimulation(
+        [plant, observer],
+        [Connection("plant.tau_m", "observer.tau_m_meas", float(sigma.get("tau_m", 0.0))),
+         Connection("plant.omega_td", "observer.omega_td_meas",
+                    float(sigma.get("omega_td", 0.0)))],
+        step=step,
+    )
+    t0 = _time.perf_counter()
+    try:
+        res = sim.run(stop_time, seed=seed)
+    finally:
+        plant.close()
+    history = {k: np.asarray(v) for k, v in res.outputs["observer"].items()}
+    history["time"] = res.time
+    full = dict(obs_sv)
+    full.setdefault("mu_s_0", float(runner.get_real(["mu_s_0"])[0]))
+    full.setdefault("mu_k_0", float(runner.get_real(["mu_k_0"])[0]))
+    est = _finish(history, full, cfg, _time.perf_counter() - t0, "online")
+    return OnlineRun(estimate=est, result=res)
