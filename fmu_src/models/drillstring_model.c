@@ -41,29 +41,10 @@ static void *create(void *vp, const FmuEnv *env)
     m->al.free_fn = env->free_fn;
 
     DsStringConfig cfg;
-    const DsSection mids[6] = {
-        {v->midSection_1_length, v->midSection_1_od, v->midSection_1_id, v->midSection_1_G, v->midSection_1_rho},
-        {v->midSection_2_length, v->midSection_2_od, v->midSection_2_id, v->midSection_2_G, v->midSection_2_rho},
-        {v->midSection_3_length, v->midSection_3_od, v->midSection_3_id, v->midSection_3_G, v->midSection_3_rho},
-        {v->midSection_4_length, v->midSection_4_od, v->midSection_4_id, v->midSection_4_G, v->midSection_4_rho},
-        {v->midSection_5_length, v->midSection_5_od, v->midSection_5_id, v->midSection_5_G, v->midSection_5_rho},
-        {v->midSection_6_length, v->midSection_6_od, v->midSection_6_id, v->midSection_6_G, v->midSection_6_rho},
-    };
-    static const char *mid_names[6] = {"midSection[1]", "midSection[2]", "midSection[3]",
-                                       "midSection[4]", "midSection[5]", "midSection[6]"};
-    const DsSection pipe = {0.0, v->pipe_od, v->pipe_id, v->pipe_G, v->pipe_rho};
-    const DsSection bha = {v->bha_length, v->bha_od, v->bha_id, v->bha_G, v->bha_rho};
-    if (model_string_config(&cfg, v->bitDepth, &pipe, mids, mid_names, v->nMidSections, &bha,
-                            err, sizeof err) != 0)
-        goto fail;
+    const ModelStringParams sp = MODEL_STRING_PARAMS(v);
+    if (model_string_config(&cfg, &sp, err, sizeof err) != 0) goto fail;
     cfg.mu_s = v->mu_s;
     cfg.mu_k = v->mu_k;
-    cfg.omega_c = v->omega_c;
-    cfg.k_t = v->k_t;
-    cfg.normal_force = (DsNormalForceModel)v->normalForceModel;
-    cfg.mud_density = v->mudDensity;
-    cfg.n_cells = v->nCells;
-    cfg.sync_step = MODEL_SYNC_STEP;
 
     if (model_load_survey(&m->survey, v->surveyFile, env, &m->al, err, sizeof err) != 0) goto fail;
     m->string = ds_string_create(&cfg, &m->survey, &m->al, err, sizeof err);

@@ -4,35 +4,42 @@
 #include <stdio.h>
 #include <string.h>
 
-int model_string_config(DsStringConfig *cfg, double bit_depth, const DsSection *pipe,
-                        const DsSection mids[6], const char *const mid_names[6], int n_mid,
-                        const DsSection *bha, char *err, size_t errlen)
+int model_string_config(DsStringConfig *cfg, const ModelStringParams *p, char *err,
+                        size_t errlen)
 {
+    static const char *mid_names[6] = {"midSection[1]", "midSection[2]", "midSection[3]",
+                                       "midSection[4]", "midSection[5]", "midSection[6]"};
     memset(cfg, 0, sizeof *cfg);
-    if (n_mid < 0 || n_mid > 6) {
-        snprintf(err, errlen, "nMidSections = %d is outside [0, 6]", n_mid);
+    if (p->n_mid < 0 || p->n_mid > 6) {
+        snprintf(err, errlen, "nMidSections = %d is outside [0, 6]", p->n_mid);
         return -1;
     }
-    double below = bha->length;
-    for (int k = 0; k < n_mid; k++) below += mids[k].length;
-    if (!isfinite(bit_depth) || !(bit_depth > below)) {
+    double below = p->bha.length;
+    for (int k = 0; k < p->n_mid; k++) below += p->mid[k].length;
+    if (!isfinite(p->bit_depth) || !(p->bit_depth > below)) {
         snprintf(err, errlen,
                  "bitDepth = %g m must exceed the sections below the drill pipe (bha.length "
                  "plus intermediate sections = %g m)",
-                 bit_depth, below);
+                 p->bit_depth, below);
         return -1;
     }
     int k = 0;
-    cfg->sec[k] = *pipe;
-    cfg->sec[k].length = bit_depth - below;
+    cfg->sec[k] = p->pipe;
+    cfg->sec[k].length = p->bit_depth - below;
     cfg->sec_name[k++] = "pipe";
-    for (int j = 0; j < n_mid; j++) {
-        cfg->sec[k] = mids[j];
+    for (int j = 0; j < p->n_mid; j++) {
+        cfg->sec[k] = p->mid[j];
         cfg->sec_name[k++] = mid_names[j];
     }
-    cfg->sec[k] = *bha;
+    cfg->sec[k] = p->bha;
     cfg->sec_name[k++] = "bha";
     cfg->n_sections = k;
+    cfg->omega_c = p->omega_c;
+    cfg->k_t = p->k_t;
+    cfg->normal_force = (DsNormalForceModel)p->normal_force_model;
+    cfg->mud_density = p->mud_density;
+    cfg->n_cells = p->n_cells;
+    cfg->sync_step = MODEL_SYNC_STEP;
     return 0;
 }
 

@@ -12,12 +12,39 @@
 /* The solver step divides this, the DefaultExperiment step (and a 100 Hz sample). */
 #define MODEL_SYNC_STEP 0.01
 
+/* The string and friction-model parameters as both models' XML name them (a test checks that
+ * the two XML blocks agree), so one macro reads them from either generated variable struct. */
+typedef struct ModelStringParams {
+    double bit_depth;     /* bitDepth [m] */
+    DsSection pipe;       /* its length is ignored: the drill pipe fills bitDepth */
+    DsSection mid[6];
+    int n_mid;
+    DsSection bha;
+    double omega_c, k_t, mud_density;
+    int normal_force_model, n_cells;
+} ModelStringParams;
+
+#define MODEL_SECTION_(v, p) {(v)->p##_length, (v)->p##_od, (v)->p##_id, (v)->p##_G, (v)->p##_rho}
+#define MODEL_STRING_PARAMS(v)                                                               \
+    ((ModelStringParams){(v)->bitDepth,                                                      \
+                         {0.0, (v)->pipe_od, (v)->pipe_id, (v)->pipe_G, (v)->pipe_rho},      \
+                         {MODEL_SECTION_(v, midSection_1), MODEL_SECTION_(v, midSection_2),  \
+                          MODEL_SECTION_(v, midSection_3), MODEL_SECTION_(v, midSection_4),  \
+                          MODEL_SECTION_(v, midSection_5), MODEL_SECTION_(v, midSection_6)}, \
+                         (v)->nMidSections,                                                  \
+                         MODEL_SECTION_(v, bha),                                             \
+                         (v)->omega_c,                                                       \
+                         (v)->k_t,                                                           \
+                         (v)->mudDensity,                                                    \
+                         (v)->normalForceModel,                                              \
+                         (v)->nCells})
+
 /* Lay out the sections top to bottom: drill pipe (bitDepth minus the lower sections),
- * n_mid intermediate sections, the BHA. Friction, grid and model choices are left to the
- * caller. Returns 0 or -1 with a message naming the variable and the limit. */
-int model_string_config(DsStringConfig *cfg, double bit_depth, const DsSection *pipe,
-                        const DsSection mids[6], const char *const mid_names[6], int n_mid,
-                        const DsSection *bha, char *err, size_t errlen);
+ * n_mid intermediate sections, the BHA; set omega_c, damping, normal force and grid. The
+ * friction factors mu_s, mu_k are left to the caller. Returns 0 or -1 with a message naming
+ * the variable and the limit. */
+int model_string_config(DsStringConfig *cfg, const ModelStringParams *p, char *err,
+                        size_t errlen);
 
 /* Empty name: the built-in Well B survey. A relative path is looked up in the FMU's
  * resources folder first, then from the working directory. */
