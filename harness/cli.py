@@ -51,6 +51,15 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         runner.close()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    if args.record:
+        from .simulation import simulate_with_truth
+
+        rec, truth = simulate_with_truth(
+            start, stop_time=args.stop_time, sample_rate=1.0 / args.step,
+            fmu=args.fmu or default_fmu(), snr_db=args.snr, seed=args.seed,
+        )
+        print(f"wrote {rec.save(args.record, truth)} (Record + ground truth"
+              f"{', %g dB noise, seed %d' % (args.snr, args.seed) if args.snr is not None else ''})")
     csv_path = out / "simulation.csv"
     with csv_path.open("w", newline="") as f:
         w = csv.writer(f)
@@ -210,6 +219,39 @@ def cmd_rdf(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_estimate(args: argparse.Namespace) -> int:
+    import json
+
+    from estimators.base import EstimationError
+
+    from .record import load_record
+
+    if args.method == "observer":
+        from estimators.observer import estimate
+    elif args.method == "rdf":
+        from estimators.rdf import estimate
+    else:
+        from estimators.ml import estimate
+    rec = load_record(args.record)
+    try:
+        est = estimate(rec)
+    except EstimationError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    row = est.as_dict()
+    if args.json:
+        print(json.dumps(row))
+        return 0
+    fmt = lambda x: "n/a" if x is None else f"{x:.4f}"  # noqa: E731
+    wc = "n/a" if est.omega_c is None else f"{est.omega_c / RPM:.2f} rpm"
+    print(f"{est.method}: mu_s {fmt(est.mu_s)}  mu_k {fmt(est.mu_k)}  omega_c {wc}  "
+          f"({est.runtime:.2f} s)")
+    if rec.true_friction:
+        tf = rec.true_friction
+        print(f"true:  mu_s {fmt(tf.get('mu_s'))}  mu_k {fmt(tf.get('mu_k'))}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m harness",
@@ -231,6 +273,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--step", type=float, default=0.01, help="communication/sample step [s] (0.01)")
     s.add_argument("--out", default="out/simulate", help="output folder (out/simulate)")
     s.add_argument("--fmu", default=None, help="FMU file (dist/DrillString.fmu)")
+    s.add_argument("--record", metavar="FILE.npz", default=None,
+                   help="also save the run as a Record (what the estimators read)")
+    s.add_argument("--snr", type=float, default=None, metavar="DB",
+                   help="with --record: measurement noise at this SNR [dB] on every channel")
+    s.add_argument("--seed", type=int, default=0, help="with --snr: noise seed (0)")
     s.set_defaults(func=cmd_simulate)
 
     c = sub.add_parser(
@@ -308,6 +355,22 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--fit-damping", action="store_true", help="fit k_t jointly with mu_k")
     r.add_argument("--plot", metavar="PNG", help="write the S-versus-bound curve")
     r.set_defaults(func=cmd_rdf)
+    e = sub.add_parser(
+        "estimate",
+        help="estimate the friction factors of a saved record with one of the three methods",
+        description=(
+            "Run one estimator on a record (.npz) with its default settings and print mu_s, "
+            "mu_k, omega_c (n/a where the method cannot estimate it). Example: python -m "
+            "harness simulate --record rec.npz --snr 10 && python -m harness estimate rec.npz "
+            "--method rdf"
+        ),
+    )
+    e.add_argument("record", help="a record file (.npz) written by the harness")
+    e.add_argument("--method", choices=["observer", "rdf", "ml"], required=True,
+                   help="observer: Algorithm 1 (needs long records, 600 s by default); rdf: "
+                        "Algorithm 2; ml: Algorithm 3 (the shipped network)")
+    e.add_argument("--json", action="store_true", help="print one JSON object")
+    e.set_defaults(func=cmd_estimate)
     return p
 
 

@@ -1,0 +1,45 @@
+"""The command line: simulate writes a record, estimate reads it back with each method."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from harness.record import load_run
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "harness", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_simulate_record_then_estimate(tmp_path):
+    rec_path = tmp_path / "rec.npz"
+    r = run_cli("simulate", "--out", str(tmp_path / "sim"), "--record", str(rec_path))
+    assert r.returncode == 0, r.stderr
+    rec, truth = load_run(rec_path)
+    assert rec.true_friction["mu_s"] == pytest.approx(0.34) and truth is not None
+    assert rec.noise is None
+    r = run_cli("estimate", str(rec_path), "--method", "rdf", "--json")
+    assert r.returncode == 0, r.stderr
+    row = json.loads(r.stdout)
+    assert row["method"] == "rdf" and row["mu_s"] is None
+    assert row["mu_k"] == pytest.approx(0.187, rel=5e-3)  # the RDF's noise-free bar
+    r = run_cli("estimate", str(rec_path), "--method", "ml", "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["mu_s"] is not None
+
+
+def test_noisy_record_and_bad_arguments(tmp_path):
+    rec_path = tmp_path / "noisy.npz"
+    r = run_cli("simulate", "--out", str(tmp_path / "sim"), "--stop-time", "60", "--record",
+                str(rec_path), "--snr", "10", "--seed", "4")
+    assert r.returncode == 0, r.stderr
+    assert load_run(rec_path)[0].noise["snr_db"]["tau_m"] == pytest.approx(10.0)
+    r = run_cli("simulate", "--set", "mu_k=0.9", "--out", str(tmp_path / "bad"))
+    assert r.returncode == 1 and "mu_k = 0.9 must not exceed mu_s" in r.stderr
+    r = run_cli("estimate", str(rec_path), "--method", "nope")
+    assert r.returncode == 2 and "invalid choice" in r.stderr
