@@ -38,9 +38,17 @@ def plot_time_series(
     ax2.grid(alpha=0.3)
     if title:
         ax1.set_title(title)
+    return save_figure(fig, path)
+
+
+def save_figure(fig: "plt.Figure", path: str | Path, dpi: float | str = 110) -> Path:
+    """Lay out, write as PNG (creating the folder) and close a figure; returns the path.
+
+    ``dpi`` [dots per inch], or ``"figure"`` for the figure's own.
+    """
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path

@@ -28,6 +28,7 @@ from typing import Any, Callable
 import numpy as np
 
 from harness.campaign import CampaignSpec, iter_records, run_campaign
+from harness.plots import save_figure
 from harness.record import to_json
 
 from ..base import EstimationError
@@ -201,10 +202,7 @@ def scatter_plot(model: TrainedNetwork, ds: Dataset, title: str, path: Path) -> 
                  f"MAE {m.mae[0]:.3f}, {m.mae[1]:.3f}", fontsize=9)
     ax.legend(fontsize=7, loc="upper left")
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi="figure")
 
 
 def _fmt_metrics(name: str, split: dict[str, Metrics]) -> list[str]:

@@ -12,6 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from estimators.base import FrictionEstimate  # noqa: E402
+from harness.plots import save_figure  # noqa: E402
 
 RPM = 2.0 * math.pi / 60.0
 
@@ -60,9 +61,4 @@ def plot_s_curve(est: FrictionEstimate, path: str | Path, title: str = "",
         ax2.set_ylabel("mu_k(bound)")
     ax2.set_xlabel("bound omega_c_bar [rpm]")
     ax2.grid(True, alpha=0.3)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

@@ -25,37 +25,12 @@
 #define DEG (PI / 180.0)
 
 #include "check.h"
+#include "ref_string.h"
 
 static const DsAllocator AL = {calloc, free};
 
-/* The reference string of DESIGN.md section 3 at bitDepth 2500 m. */
-static DsStringConfig ref_config(void)
-{
-    DsStringConfig c;
-    memset(&c, 0, sizeof c);
-    c.n_sections = 2;
-    c.sec[0].length = 2270.0;
-    c.sec[0].od = 0.146529;
-    c.sec[0].id = 0.123024;
-    c.sec[0].G = 61e9;
-    c.sec[0].rho = 7850.0;
-    c.sec_name[0] = "pipe";
-    c.sec[1].length = 230.0;
-    c.sec[1].od = 0.2019;
-    c.sec[1].id = 0.1079;
-    c.sec[1].G = 67e9;
-    c.sec[1].rho = 7850.0;
-    c.sec_name[1] = "bha";
-    c.mu_s = 0.34;
-    c.mu_k = 0.187;
-    c.omega_c = 14.0 * 2.0 * PI / 60.0;
-    c.k_t = 0.1;
-    c.normal_force = DS_NF_GRAVITY;
-    c.mud_density = 1200.0;
-    c.n_cells = 1000;
-    c.sync_step = 0.01;
-    return c;
-}
+/* The reference string of DESIGN.md section 3 at bitDepth 2500 m, case 1. */
+static DsStringConfig ref_config(void) { return ref_string_config(0.34, 0.187); }
 
 /* Lossless string: no friction, no damping. */
 static DsStringConfig lossless_config(void)

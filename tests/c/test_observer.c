@@ -22,28 +22,9 @@
 #define PI 3.14159265358979323846
 
 #include "check.h"
+#include "ref_string.h"
 
 static const DsAllocator AL = {calloc, free};
-
-static DsStringConfig ref_config(double mu_s, double mu_k)
-{
-    DsStringConfig c;
-    memset(&c, 0, sizeof c);
-    c.n_sections = 2;
-    c.sec[0] = (DsSection){2270.0, 0.146529, 0.123024, 61e9, 7850.0};
-    c.sec_name[0] = "pipe";
-    c.sec[1] = (DsSection){230.0, 0.2019, 0.1079, 67e9, 7850.0};
-    c.sec_name[1] = "bha";
-    c.mu_s = mu_s;
-    c.mu_k = mu_k;
-    c.omega_c = 14.0 * 2.0 * PI / 60.0;
-    c.k_t = 0.1;
-    c.normal_force = DS_NF_GRAVITY;
-    c.mud_density = 1200.0;
-    c.n_cells = 1000;
-    c.sync_step = 0.01;
-    return c;
-}
 
 static DsObserverGains default_gains(void)
 {
@@ -73,7 +54,7 @@ static void plant_make(Plant *p, double mu_s, double mu_k)
 {
     char err[512];
     if (ds_survey_builtin_wellb(&p->sv, &AL, err, sizeof err) != 0) exit(98);
-    DsStringConfig c = ref_config(mu_s, mu_k);
+    DsStringConfig c = ref_string_config(mu_s, mu_k);
     p->s = ds_string_create(&c, &p->sv, &AL, err, sizeof err);
     const DsTopDriveConfig td = {2900.0, 38000.0, 100000.0, 1.0};
     if (!p->s || ds_rig_init(&p->rig, p->s, &td, DS_CONTROL_PI, err, sizeof err) != 0) {
@@ -100,7 +81,7 @@ static void plant_sample(Plant *p, double *tau_m, double *omega)
 static DsObserver *make_observer(const DsSurvey *sv, double mu_s, double mu_k, DsObserverGains g)
 {
     char err[512];
-    DsStringConfig c = ref_config(mu_s, mu_k);
+    DsStringConfig c = ref_string_config(mu_s, mu_k);
     DsObserver *o = ds_observer_create(&c, sv, &AL, 2900.0, mu_s, mu_k, &g, err, sizeof err);
     if (!o) {
         fprintf(stderr, "observer: %s\n", err);
@@ -179,7 +160,7 @@ static void expect_error(const char *what, DsObserverGains g, double J, double m
     char err[512] = "";
     DsSurvey sv;
     if (ds_survey_builtin_wellb(&sv, &AL, err, sizeof err) != 0) exit(98);
-    DsStringConfig c = ref_config(mu_s_0, mu_k_0);
+    DsStringConfig c = ref_string_config(mu_s_0, mu_k_0);
     DsObserver *o = ds_observer_create(&c, &sv, &AL, J, mu_s_0, mu_k_0, &g, err, sizeof err);
     check(o == NULL && strstr(err, needle) != NULL, "%s is refused: \"%s\"", what, err);
     ds_observer_free(o, &AL);
