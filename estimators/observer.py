@@ -37,6 +37,7 @@ from harness.fmu import FmuError, FmuRunner, StartValue, default_fmu, get_runner
 from harness.record import Record
 
 from .base import EstimationError, FrictionEstimate
+from .observer_startup import StartupConfig, StartupFit, startup_fit
 
 #: Outputs recorded at every sample (the convergence history).
 HISTORY = ("mu_s_hat", "mu_k_hat", "omega_bit_hat", "tau_surface_hat", "omega_td_hat", "e",
@@ -65,6 +66,9 @@ class ObserverConfig:
         docs/observer.md, "Record length").
     fmu : path, optional
         The observer FMU (default ``dist/FrictionObserver.fmu``).
+    startup : StartupConfig or None
+        The start-up stage that refines mu_s on clean records that start at rest
+        (:mod:`estimators.observer_startup`); None turns it off.
     """
 
     gains: dict[str, float] = field(default_factory=dict)
@@ -73,6 +77,7 @@ class ObserverConfig:
     final_fraction: float = 0.5
     min_duration: float = 60.0
     fmu: str | Path | None = None
+    startup: StartupConfig | None = field(default_factory=StartupConfig)
 
 
 def observer_fmu(config: ObserverConfig | None = None) -> FmuRunner:
@@ -134,11 +139,20 @@ def run_offline(record: Record, start: Mapping[str, StartValue], runner: FmuRunn
                 outputs: Sequence[str] = HISTORY) -> dict[str, np.ndarray]:
     """Feed the record through the observer: at sample k the inputs are the record's samples k,
     held over [t_k, t_k+1]; outputs are read at every sample time (from t = 0)."""
-    fs = float(record.sample_rate)
-    h = 1.0 / fs
-    n = len(record.time) - 1
-    if n < 1:
-        raise EstimationError("the record has fewer than two samples")
+    return run_inputs(record.tau_m, record.omega_td, float(record.sample_rate), start, runner,
+                      outputs)
+
+
+def run_inputs(tau_m: np.ndarray, omega_td: np.ndarray, sample_rate: float,
+               start: Mapping[str, StartValue], runner: FmuRunner,
+               outputs: Sequence[str] = HISTORY) -> dict[str, np.ndarray]:
+    """:func:`run_offline` on arrays: measured motor torque [N*m] and top-drive speed [rad/s]
+    at ``sample_rate`` [Hz]."""
+    h = 1.0 / sample_rate
+    n = len(tau_m) - 1
+    if n < 1 or len(omega_td) != len(tau_m):
+        raise EstimationError("the record needs at least two samples of tau_m and omega_td, "
+                              "as many of each")
     runner.start(dict(start))
     fmu = runner.fmu
     c = fmu.component
@@ -147,7 +161,7 @@ def run_offline(record: Record, start: Mapping[str, StartValue], runner: FmuRunn
     get_real = fmu._functions["fmi2GetReal"]
     in_vr = (ctypes.c_uint * 2)(runner.vr("tau_m_meas"), runner.vr("omega_td_meas"))
     out_vr = (ctypes.c_uint * len(outputs))(*[runner.vr(x) for x in outputs])
-    u = np.ascontiguousarray(np.column_stack([record.tau_m, record.omega_td]), dtype=np.float64)
+    u = np.ascontiguousarray(np.column_stack([tau_m, omega_td]), dtype=np.float64)
     if not np.all(np.isfinite(u)):
         raise EstimationError("the record's tau_m or omega_td is not finite")
     data = np.empty((n + 1, len(outputs)))
@@ -186,10 +200,34 @@ def limit(time: np.ndarray, mu_s: np.ndarray, mu_k: np.ndarray,
     return float(np.mean(mu_s[w])), float(np.mean(mu_k[w])), info
 
 
+def _parameter(runner: FmuRunner, start: Mapping[str, StartValue], name: str) -> float:
+    """A real parameter as the observer ran it: its start value, else the FMU's default."""
+    if name in start:
+        return float(start[name])  # type: ignore[arg-type]
+    var = next(v for v in runner.md.modelVariables if v.name == name)
+    return float(var.start)
+
+
 def _finish(history: dict[str, np.ndarray], start: Mapping[str, StartValue],
-            cfg: ObserverConfig, runtime: float, mode: str) -> FrictionEstimate:
-    mu_s, mu_k, info = limit(history["time"], history["mu_s_hat"], history["mu_k_hat"],
-                             cfg.final_fraction)
+            cfg: ObserverConfig, runtime: float, mode: str, runner: FmuRunner,
+            inputs: tuple[np.ndarray, np.ndarray, float]) -> FrictionEstimate:
+    """The estimate: the limit of the adaptation, with mu_s refined by the start-up stage."""
+    t0 = _time.perf_counter()
+    mu_s_law, mu_k, info = limit(history["time"], history["mu_s_hat"], history["mu_k_hat"],
+                                 cfg.final_fraction)
+    mu_s = mu_s_law
+    fit: StartupFit | None = None
+    if cfg.startup is not None:
+        tau_m, omega_td, fs = inputs
+
+        def run_error(tau: np.ndarray, omega: np.ndarray,
+                      sv: Mapping[str, StartValue]) -> np.ndarray:
+            return run_inputs(tau, omega, fs, sv, runner, outputs=("e",))["e"]
+
+        fit = startup_fit(tau_m, omega_td, fs, start, _parameter(runner, start, "omega_c"),
+                          mu_s_law, mu_k, run_error, cfg.startup)
+        if fit.mu_s is not None:
+            mu_s = fit.weight * fit.mu_s + (1.0 - fit.weight) * mu_s_law
     gate = history.get("gate")
     diag: dict[str, Any] = {
         "mode": mode,
@@ -198,12 +236,14 @@ def _finish(history: dict[str, np.ndarray], start: Mapping[str, StartValue],
         "mu_s_0": start["mu_s_0"],
         "mu_k_0": start["mu_k_0"],
         "final_fraction": cfg.final_fraction,
+        "mu_s_law": mu_s_law,
+        "startup": fit,
         **info,
     }
     if gate is not None:
         diag["kinematic_share"] = float(np.mean(gate[1:] == 1.0))
     return FrictionEstimate(method="observer", mu_s=mu_s, mu_k=mu_k, omega_c=None,
-                            runtime=runtime, diagnostics=diag)
+                            runtime=runtime + _time.perf_counter() - t0, diagnostics=diag)
 
 
 def estimate(record: Record, config: ObserverConfig | None = None) -> FrictionEstimate:
@@ -237,7 +277,8 @@ def estimate(record: Record, config: ObserverConfig | None = None) -> FrictionEs
     runner = observer_fmu(cfg)
     start = start_values(record, cfg, runner)
     history = run_offline(record, start, runner)
-    return _finish(history, start, cfg, _time.perf_counter() - t0, "offline")
+    return _finish(history, start, cfg, _time.perf_counter() - t0, "offline", runner,
+                   (record.tau_m, record.omega_td, float(record.sample_rate)))
 
 
 @dataclass
@@ -306,5 +347,7 @@ def estimate_online(
     full = dict(obs_sv)
     full.setdefault("mu_s_0", float(runner.get_real(["mu_s_0"])[0]))
     full.setdefault("mu_k_0", float(runner.get_real(["mu_k_0"])[0]))
-    est = _finish(history, full, cfg, _time.perf_counter() - t0, "online")
+    seen = res.inputs["observer"]
+    est = _finish(history, full, cfg, _time.perf_counter() - t0, "online", runner,
+                  (seen["tau_m_meas"], seen["omega_td_meas"], 1.0 / step))
     return OnlineRun(estimate=est, result=res)

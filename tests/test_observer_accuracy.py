@@ -1,7 +1,8 @@
 """Accuracy of the adaptive observer (estimators/observer.py) against simulation truth.
 
 - With the true friction given (no adaptation), omega_bit_hat tracks the true bit speed.
-- Noise-free, cases 1 and 2 of DESIGN.md, 600 s records: final estimates within 2%.
+- Noise-free, cases 1 and 2 of DESIGN.md, 600 s records: final estimates within 2% (mu_s
+  from the start-up stage, estimators/observer_startup.py); at 30 dB too (case 1).
 - 10 dB SNR on both inputs, 10 seeds, case 1: |mean bias| of mu_s <= 0.018, of mu_k <= 0.005.
 - The offline estimate and the co-simulated (online) one agree on the same noisy data.
 
@@ -67,17 +68,23 @@ def test_noise_free_mu_k_within_2_percent(clean_estimates, case):
     assert abs(est.mu_k / CASE[case]["mu_k"] - 1.0) <= 0.02, est.mu_k
 
 
-@pytest.mark.parametrize("case", [
-    pytest.param(1, marks=pytest.mark.xfail(
-        reason="measured mu_s 0.3303 (-2.9%) noise-free on case 1 (600 s, mean over 300-600 s); "
-               "the e^2 fit is rugged in mu_s without noise (docs/observer.md)", strict=False)),
-    pytest.param(2, marks=pytest.mark.xfail(
-        reason="measured mu_s 0.4322 (-4.0%) noise-free on case 2 (600 s, mean over 300-600 s); "
-               "the e^2 fit is rugged in mu_s without noise (docs/observer.md)", strict=False)),
-])
+@pytest.mark.parametrize("case", [1, 2])
 def test_noise_free_mu_s_within_2_percent(clean_estimates, case):
+    """Measured: 0.3373 (-0.8%) and 0.4487 (-0.3%), from the start-up stage (weight 1); the
+    limit of law (12) alone is 0.3303 (-2.9%) and 0.4322 (-4.0%)."""
     est = clean_estimates[case]
+    assert est.diagnostics["startup"].weight == 1.0
     assert abs(est.mu_s / CASE[case]["mu_s"] - 1.0) <= 0.02, est.mu_s
+
+
+def test_30_db_mu_s_within_2_percent_from_the_start_up(clean):
+    """At 30 dB the start-up stage still pins mu_s (measured case 1 seed 0: 0.3395, law (12)
+    alone 0.3475; case 2: 0.4501, law 0.4246); mu_k stays within 2%."""
+    est = estimate(harness.add_noise(clean[1][0], 30.0, 0, ["tau_m", "omega_td"]))
+    fit = est.diagnostics["startup"]
+    assert fit.weight == 1.0 and 29.0 < fit.snr_db < 31.0, fit
+    assert abs(est.mu_s / CASE[1]["mu_s"] - 1.0) <= 0.02, est.mu_s
+    assert abs(est.mu_k / CASE[1]["mu_k"] - 1.0) <= 0.02, est.mu_k
 
 
 def test_10_db_ten_seeds_case_1_bias(clean):
@@ -87,16 +94,21 @@ def test_10_db_ten_seeds_case_1_bias(clean):
            for seed in range(10)]
     mu_s = np.array([e.mu_s for e in est])
     mu_k = np.array([e.mu_k for e in est])
+    # at 10 dB the start-up stage is off: the estimate is the limit of the adaptation
+    assert all(e.diagnostics["startup"].weight == 0.0 for e in est)
+    assert all(e.mu_s == e.diagnostics["mu_s_law"] for e in est)
     assert abs(mu_s.mean() - CASE[1]["mu_s"]) <= 0.018, (mu_s.mean(), mu_s.std())
     assert abs(mu_k.mean() - CASE[1]["mu_k"]) <= 0.005, (mu_k.mean(), mu_k.std())
 
 
-def test_offline_and_cosimulated_agree_on_the_same_noisy_data():
+@pytest.mark.parametrize("snr, weight", [(10.0, 0.0), (30.0, 1.0)])
+def test_offline_and_cosimulated_agree_on_the_same_noisy_data(snr, weight):
     """plant -> noise -> observer in the co-simulation master gives the offline numbers on the
-    record the master's noise makes (120 s, 10 dB, seed 3, adaptation on from 20 s)."""
+    record the master's noise makes (120 s, seed 3, adaptation on from 20 s); at 30 dB with the
+    start-up stage at work in both modes."""
     plant_sv = dict(CASE[1])
     rec = harness.simulate(plant_sv, stop_time=120.0, sample_rate=100.0)
-    noisy = harness.add_noise(rec, 10.0, 3, ["tau_m", "omega_td"])
+    noisy = harness.add_noise(rec, snr, 3, ["tau_m", "omega_td"])
     cfg = ObserverConfig(gains={"adaptStart": 20.0})
     off = estimate(noisy, cfg)
     sv = start_values(noisy, cfg)
@@ -110,3 +122,4 @@ def test_offline_and_cosimulated_agree_on_the_same_noisy_data():
                               on.estimate.diagnostics["history"][name]), name
     assert on.estimate.mu_s == off.mu_s and on.estimate.mu_k == off.mu_k
     assert off.mu_s != sv["mu_s_0"] and off.mu_k != sv["mu_k_0"]  # the laws did act
+    assert off.diagnostics["startup"].weight == on.estimate.diagnostics["startup"].weight == weight

@@ -1,0 +1,90 @@
+"""The observer's start-up stage (estimators/observer_startup.py) on its own, without the FMU:
+the SNR estimate and weight, the plateau rule, when the scan runs and what it returns."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from estimators.observer_startup import (StartupConfig, best_plateau, snr_db, startup_fit,
+                                         weight_of)
+
+FS = 100.0
+OMEGA_C = 1.466
+
+
+def _signals(seconds: float = 20.0, sigma: float = 0.0, omega0: float = 0.0, seed: int = 0):
+    t = np.arange(int(seconds * FS) + 1) / FS
+    omega = omega0 + 6.0 * (1.0 - np.exp(-t)) + 0.3 * np.sin(2 * np.pi * 0.17 * t)
+    tau = 1.2e4 + 4e3 * np.sin(2 * np.pi * 0.17 * t)
+    rng = np.random.default_rng(seed)
+    return tau + 2e3 * sigma * rng.standard_normal(t.size), omega + sigma * rng.standard_normal(t.size)
+
+
+def test_snr_of_a_sine_with_white_noise():
+    """SNR = mean square / noise variance, the variance from second differences."""
+    t = np.arange(60000) / FS
+    x = 3.0 * np.sin(2 * np.pi * 0.1 * t)
+    noisy = x + 0.3 * np.random.default_rng(1).standard_normal(t.size)
+    expected = 10 * math.log10((4.5 + 0.09) / 0.09)
+    assert snr_db(noisy) == pytest.approx(expected, abs=0.2)
+    assert snr_db(x) > 60.0
+
+
+def test_weight_ramps_between_the_two_snr():
+    cfg = StartupConfig(snr_full=25.0, snr_off=20.0)
+    assert [weight_of(s, cfg) for s in (10.0, 20.0, 22.5, 25.0, 80.0, math.inf)] == \
+        [0.0, 0.0, 0.5, 1.0, 1.0, 1.0]
+
+
+def test_best_plateau_is_the_midpoint_of_the_run_around_the_minimum():
+    grid = np.round(np.arange(0.40, 0.50001, 0.001), 3)
+    cost = np.full(grid.size, 30.0)
+    cost[(grid >= 0.446) & (grid <= 0.451)] = 0.3
+    cost[grid == 0.420] = 0.29  # a lone lower point elsewhere wins: it is the minimum
+    assert best_plateau(grid, cost, 0.02) == pytest.approx(0.420)
+    cost[grid == 0.420] = 30.0
+    assert best_plateau(grid, cost, 0.02) == pytest.approx(0.4485)
+
+
+def test_scan_runs_on_clean_records_from_rest_and_picks_the_best_copy():
+    tau, omega = _signals()
+    calls: list[tuple[int, float, float]] = []
+
+    def run_error(t, w, sv):
+        calls.append((len(t), sv["mu_s_0"], sv["mu_k_0"]))
+        assert sv["l_s"] == 0.0 and sv["l_k"] == 0.0 and sv["p_0"] == 1.0
+        return np.full(len(t), sv["mu_s_0"] - 0.443)  # best copy at 0.443
+
+    cfg = StartupConfig(window=10.0, half_width=0.01, step=0.001)
+    fit = startup_fit(tau, omega, FS, {"p_0": 1.0}, OMEGA_C, 0.44, 0.28, run_error, cfg)
+    assert fit.weight == 1.0 and fit.from_rest
+    assert fit.mu_s == pytest.approx(0.443)
+    assert len(calls) == 21 and all(n == 1001 and mk == 0.28 for n, _, mk in calls)
+    assert fit.grid.min() == pytest.approx(0.43) and fit.grid.max() == pytest.approx(0.45)
+
+
+@pytest.mark.parametrize("kwargs, reason", [
+    ({"sigma": 1.5}, "not informative"),        # about 10 dB on the speed
+    ({"omega0": 6.0}, "does not start at rest"),
+    ({"seconds": 5.0}, "shorter than the start-up window"),
+])
+def test_scan_is_skipped_when_it_cannot_inform(kwargs, reason):
+    tau, omega = _signals(**kwargs)
+
+    def run_error(t, w, sv):
+        raise AssertionError("the scan must not run")
+
+    fit = startup_fit(tau, omega, FS, {}, OMEGA_C, 0.44, 0.28, run_error)
+    assert fit.weight == 0.0 and fit.mu_s is None and reason in fit.reason
+
+
+def test_config_limits_are_named():
+    with pytest.raises(ValueError, match="window"):
+        StartupConfig(window=0.0)
+    with pytest.raises(ValueError, match="step"):
+        StartupConfig(step=0.1, half_width=0.01)
+    with pytest.raises(ValueError, match="snr_full"):
+        StartupConfig(snr_full=20.0, snr_off=20.0)
