@@ -1,5 +1,6 @@
 """Figure of the adaptive observer: mu_s_hat and mu_k_hat against time with the true values,
-and omega_bit_hat against the true bit speed (case 1, 600 s, noise-free and 10 dB).
+omega_bit_hat against the true bit speed (case 1, 600 s, noise-free and 10 dB), and the
+start-up stage's fit against mu_s (noise-free run).
 
 Usage::
 
@@ -39,12 +40,14 @@ def main() -> None:
     runs = [("noise-free", observer.estimate(rec)),
             (f"{args.snr:g} dB, seed {args.seed}", observer.estimate(noisy))]
 
-    fig, ax = plt.subplots(3, 1, figsize=(11, 10), constrained_layout=True)
+    fig, ax = plt.subplots(4, 1, figsize=(11, 13), constrained_layout=True)
     for (label, est), style in zip(runs, ("-", "-")):
         h = est.diagnostics["history"]
         lw = 1.4 if label == "noise-free" else 0.9
         ax[0].plot(h["time"], h["mu_s_hat"], style, lw=lw,
-                   label=f"mu_s_hat, {label}: estimate {est.mu_s:.4f}")
+                   label=f"mu_s_hat, {label}: law (12) limit {est.diagnostics['mu_s_law']:.4f}, "
+                         f"estimate {est.mu_s:.4f} (start-up weight "
+                         f"{est.diagnostics['startup'].weight:g})")
         ax[1].plot(h["time"], h["mu_k_hat"], style, lw=lw,
                    label=f"mu_k_hat, {label}: estimate {est.mu_k:.4f}")
     w0 = runs[0][1].diagnostics["window_start"]
@@ -66,6 +69,19 @@ def main() -> None:
     ax[2].set_ylabel("bit speed [rpm]")
     ax[2].legend(fontsize=8, loc="upper right")
     ax[2].set_title("Bit speed, last 30 s of the record (estimated friction)")
+    fit = runs[0][1].diagnostics["startup"]
+    if fit.mu_s is not None:
+        ax[3].semilogy(fit.grid, fit.cost, ".-", lw=0.8, label="copies over the first "
+                       "10 s: mean e^2")
+        ax[3].axvline(true["mu_s"], color="k", ls="--", lw=1, label=f"true mu_s = {true['mu_s']}")
+        ax[3].axvline(fit.mu_s, color="C3", lw=1.2, label=f"start-up estimate {fit.mu_s:.4f}")
+        ax[3].axvline(runs[0][1].diagnostics["mu_s_law"], color="C1", ls=":", lw=1.2,
+                      label="law (12) limit")
+        ax[3].set_xlabel("mu_s of the copy")
+        ax[3].set_ylabel("mean e^2 [rad^2/s^2]")
+        ax[3].legend(fontsize=8, loc="upper right")
+        ax[3].set_title(f"Start-up stage, noise-free run (mu_k = {runs[0][1].mu_k:.4f}, "
+                        f"{fit.reason})")
     fig.savefig(args.out, dpi=90)
     print(f"wrote {args.out}")
     for label, est in runs:

@@ -1,6 +1,6 @@
 """The observer's start-up stage: mu_s from the first breakaway of a record that starts at rest.
 
-Why a second stage (docs/observer.md, "Where mu_s is identified"): once the stick-slip runs, the
+Why a second stage (docs/observer.md, "The start-up stage"): once the stick-slip runs, the
 measured surface signals barely depend on mu_s on this model (case 2: the motor torque's
 standard deviation changes by 0.5% from mu_s 0.42 to 0.47), so the long-run limit of law (12)
 wanders by a few percent. The start-up from rest is different: the string is stuck along its
@@ -12,10 +12,18 @@ The stage scans mu_s on a fine grid around the limit of law (12) and takes the c
 best (mean e^2 over the window, e = omega_td_hat - omega_td_meas). The fit is informative only
 when the record is clean: measured on cases 1 and 2 (seeds 0-2), its minimum is within 2% of
 the true mu_s at 25 and 30 dB, but 6% off in one of three case-2 seeds at 20 dB and
-unusable at 10 dB. So its weight against law (12) is set by the record's own signal-to-noise
-ratio (the noise estimated from second differences, :func:`white_noise_sigma`): 1 at
-``snr_full`` dB and above, 0 at ``snr_off`` dB and below, linear between. Below ``snr_off`` the
-scan is not run.
+unusable at 10 dB. So its weight against law (12) is the product of two factors:
+
+- the record's own signal-to-noise ratio (the noise estimated from second differences,
+  :func:`white_noise_sigma`): 1 at ``snr_full`` dB and above, 0 at ``snr_off`` dB and below,
+  linear between; below ``snr_off`` the scan is not run;
+- the goodness of the best fit: a copy that reproduces the start-up leaves only the
+  measurement noise, mean e^2 = sigma_omega^2 (e at a sample is computed before that sample's
+  noise reaches the copy). The excess ``min(cost) - sigma_omega^2`` is compared with the scan's
+  contrast ``median(cost) - min(cost)``: factor 1 up to ``excess_trusted`` times the contrast, 0
+  from ``excess_rejected`` times it, linear between. (Measured, case 2 at 30 dB, seeds 0-9: the
+  six seeds whose best copy left no excess had the stage within 0.6% of mu_s; of the four with
+  an excess of 0.7-1.7 times the contrast, one had picked a plateau 10% low.)
 """
 
 from __future__ import annotations
@@ -54,6 +62,10 @@ class StartupConfig:
     plateau : float
         Grid points whose cost is within ``plateau * (median - min)`` of the minimum and
         contiguous with it form the best plateau; its midpoint is the stage's mu_s.
+    excess_trusted, excess_rejected : float
+        The goodness-of-fit factor of the weight (module docstring): 1 while the best cost's
+        excess over the noise variance is at most ``excess_trusted`` times the scan's contrast,
+        0 from ``excess_rejected`` times it.
     """
 
     window: float = 10.0
@@ -62,6 +74,8 @@ class StartupConfig:
     snr_full: float = 25.0
     snr_off: float = 20.0
     plateau: float = 0.02
+    excess_trusted: float = 0.1
+    excess_rejected: float = 0.5
 
     def __post_init__(self) -> None:
         if not self.window > 0.0:
@@ -71,6 +85,9 @@ class StartupConfig:
         if not self.snr_full > self.snr_off:
             raise ValueError(f"snr_full = {self.snr_full} dB must exceed snr_off = "
                              f"{self.snr_off} dB")
+        if not 0.0 <= self.excess_trusted < self.excess_rejected:
+            raise ValueError(f"need 0 <= excess_trusted = {self.excess_trusted} < "
+                             f"excess_rejected = {self.excess_rejected}")
 
 
 @dataclass
@@ -80,7 +97,12 @@ class StartupFit:
     Attributes
     ----------
     weight : float
-        Weight of ``mu_s`` against the limit of law (12), in [0, 1].
+        Weight of ``mu_s`` against the limit of law (12), in [0, 1]: ``snr_weight *
+        fit_weight``.
+    snr_weight, fit_weight : float
+        The two factors (module docstring).
+    excess_ratio : float
+        ``(min(cost) - sigma_omega^2) / (median(cost) - min(cost))`` (nan when not run).
     snr_db : float
         The record's signal-to-noise ratio [dB] (the lower of tau_m and omega_td).
     from_rest : bool
@@ -104,6 +126,9 @@ class StartupFit:
     cost: np.ndarray = field(default_factory=lambda: np.empty(0))
     reason: str = ""
     runtime: float = 0.0
+    snr_weight: float = 0.0
+    fit_weight: float = 0.0
+    excess_ratio: float = math.nan
 
 
 def snr_db(x: np.ndarray) -> float:
@@ -117,8 +142,20 @@ def snr_db(x: np.ndarray) -> float:
 
 
 def weight_of(snr: float, cfg: StartupConfig) -> float:
-    """The stage's weight at signal-to-noise ratio ``snr`` [dB]."""
+    """The stage's SNR factor at signal-to-noise ratio ``snr`` [dB]."""
     return float(np.clip((snr - cfg.snr_off) / (cfg.snr_full - cfg.snr_off), 0.0, 1.0))
+
+
+def fit_factor(cost: np.ndarray, noise_variance: float, cfg: StartupConfig) -> tuple[float, float]:
+    """(goodness-of-fit factor, excess ratio) of a scan's costs [rad^2/s^2] against the speed
+    noise variance [rad^2/s^2] (module docstring)."""
+    j_min = float(np.min(cost))
+    contrast = float(np.median(cost)) - j_min
+    if not contrast > 0.0:
+        return 0.0, math.inf
+    ratio = max(j_min - noise_variance, 0.0) / contrast
+    factor = (cfg.excess_rejected - ratio) / (cfg.excess_rejected - cfg.excess_trusted)
+    return float(np.clip(factor, 0.0, 1.0)), ratio
 
 
 def best_plateau(grid: np.ndarray, cost: np.ndarray, plateau: float) -> float:
@@ -194,6 +231,8 @@ def startup_fit(tau_m: np.ndarray, omega_td: np.ndarray, sample_rate: float,
         e = run_error(head_tau, head_omega, fixed)
         cost[j] = float(np.mean(np.square(e[1:])))
     mu_s = best_plateau(grid, cost, cfg.plateau)
-    reason = (f"SNR {snr:.1f} dB" + (f" >= {cfg.snr_full:g} dB" if weight >= 1.0 else
-                                       f" between {cfg.snr_off:g} and {cfg.snr_full:g} dB"))
-    return StartupFit(weight, snr, True, mu_s, grid, cost, reason, _time.perf_counter() - t0)
+    fit_weight, ratio = fit_factor(cost, sigma_w**2, cfg)
+    reason = (f"SNR {snr:.1f} dB (factor {weight:.2f}); best copy's excess over the noise "
+              f"{ratio:.2f} x the scan's contrast (factor {fit_weight:.2f})")
+    return StartupFit(weight * fit_weight, snr, True, mu_s, grid, cost, reason,
+                      _time.perf_counter() - t0, weight, fit_weight, ratio)

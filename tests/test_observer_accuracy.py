@@ -101,8 +101,8 @@ def test_10_db_ten_seeds_case_1_bias(clean):
     assert abs(mu_k.mean() - CASE[1]["mu_k"]) <= 0.005, (mu_k.mean(), mu_k.std())
 
 
-@pytest.mark.parametrize("snr, weight", [(10.0, 0.0), (30.0, 1.0)])
-def test_offline_and_cosimulated_agree_on_the_same_noisy_data(snr, weight):
+@pytest.mark.parametrize("snr, stage_on", [(10.0, False), (30.0, True)])
+def test_offline_and_cosimulated_agree_on_the_same_noisy_data(snr, stage_on):
     """plant -> noise -> observer in the co-simulation master gives the offline numbers on the
     record the master's noise makes (120 s, seed 3, adaptation on from 20 s); at 30 dB with the
     start-up stage at work in both modes."""
@@ -122,4 +122,5 @@ def test_offline_and_cosimulated_agree_on_the_same_noisy_data(snr, weight):
                               on.estimate.diagnostics["history"][name]), name
     assert on.estimate.mu_s == off.mu_s and on.estimate.mu_k == off.mu_k
     assert off.mu_s != sv["mu_s_0"] and off.mu_k != sv["mu_k_0"]  # the laws did act
-    assert off.diagnostics["startup"].weight == on.estimate.diagnostics["startup"].weight == weight
+    w_off, w_on = off.diagnostics["startup"].weight, on.estimate.diagnostics["startup"].weight
+    assert w_off == w_on and (w_off > 0.0) == stage_on, (w_off, w_on)

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from estimators.observer_startup import (StartupConfig, best_plateau, snr_db, startup_fit,
-                                         weight_of)
+from estimators.observer_startup import (StartupConfig, best_plateau, fit_factor, snr_db,
+                                         startup_fit, weight_of)
 
 FS = 100.0
 OMEGA_C = 1.466
@@ -60,7 +60,7 @@ def test_scan_runs_on_clean_records_from_rest_and_picks_the_best_copy():
 
     cfg = StartupConfig(window=10.0, half_width=0.01, step=0.001)
     fit = startup_fit(tau, omega, FS, {"p_0": 1.0}, OMEGA_C, 0.44, 0.28, run_error, cfg)
-    assert fit.weight == 1.0 and fit.from_rest
+    assert fit.weight == 1.0 and fit.from_rest and fit.excess_ratio == 0.0
     assert fit.mu_s == pytest.approx(0.443)
     assert len(calls) == 21 and all(n == 1001 and mk == 0.28 for n, _, mk in calls)
     assert fit.grid.min() == pytest.approx(0.43) and fit.grid.max() == pytest.approx(0.45)
@@ -88,3 +88,14 @@ def test_config_limits_are_named():
         StartupConfig(step=0.1, half_width=0.01)
     with pytest.raises(ValueError, match="snr_full"):
         StartupConfig(snr_full=20.0, snr_off=20.0)
+
+
+def test_fit_factor_compares_the_best_copy_excess_with_the_contrast():
+    """excess = min - noise variance, contrast = median - min; factor 1 up to 0.1, 0 from 0.5."""
+    cfg = StartupConfig()
+    cost = np.array([0.040, 0.050, 0.080, 0.080, 0.090])   # contrast 0.040
+    assert fit_factor(cost, 0.040, cfg) == (1.0, 0.0)       # the best copy leaves only noise
+    f, r = fit_factor(cost, 0.028, cfg)                      # excess 0.012 = 0.3 x contrast
+    assert r == pytest.approx(0.3) and f == pytest.approx(0.5)
+    assert fit_factor(cost, 0.0, cfg)[0] == 0.0              # excess 1.0 x contrast
+    assert fit_factor(np.full(5, 0.1), 0.0, cfg)[0] == 0.0   # no contrast: nothing learnt
