@@ -80,8 +80,8 @@ def main() -> None:
         ax[3].set_xlabel("mu_s of the copy")
         ax[3].set_ylabel("mean e^2 [rad^2/s^2]")
         ax[3].legend(fontsize=8, loc="upper right")
-        ax[3].set_title(f"Start-up stage, noise-free run (mu_k = {runs[0][1].mu_k:.4f}, "
-                        f"{fit.reason})")
+        ax[3].set_title(f"Start-up stage, noise-free run (copies at mu_k = {runs[0][1].mu_k:.4f}, "
+                        f"weight {fit.weight:g})\n{fit.reason}", fontsize=10)
     fig.savefig(args.out, dpi=90)
     print(f"wrote {args.out}")
     for label, est in runs:
