@@ -5,7 +5,8 @@
 #   ./build.sh test     the same, then run the whole test suite (what CI runs)
 #   ./build.sh demo     the same, then run the main job
 #
-# Environment: CC (default cc), EXTRA_CFLAGS (e.g. sanitizer flags, for a private build).
+# Environment: CC (default cc), EXTRA_CFLAGS (e.g. sanitizer flags, for a private build),
+# MINGW_CC (default x86_64-w64-mingw32-gcc if installed; empty: no binaries/win64).
 set -euo pipefail
 cd "$(dirname "$0")"
 ROOT=$PWD
@@ -51,6 +52,42 @@ find_source() {
     exit 1
 }
 
+# binaries/win64: cross-compiled with Debian's mingw-w64 when it is installed (.ci/install-tools.sh
+# installs it, so CI's dist/*.fmu always carry win64); without it the FMUs are linux64 only.
+MINGW_CC=${MINGW_CC-$(command -v x86_64-w64-mingw32-gcc || true)}
+MINGW_OBJDUMP=${MINGW_CC%gcc}objdump
+# what the DLL may import: the Windows system libraries (msvcrt is the C runtime Windows ships)
+WIN_SYSTEM_DLLS="KERNEL32.dll msvcrt.dll"
+
+build_win64() {
+    local model=$1 stage=$2 headers=$3 gen=$4
+    shift 4
+    local dll=$stage/binaries/win64/$model.dll
+    mkdir -p "$stage/binaries/win64"
+    # -static-libgcc: no libgcc DLL beside ours; fmi2Functions.h marks the fmi2* functions
+    # __declspec(dllexport), so nothing else is exported
+    "$MINGW_CC" -std=c99 -O2 -ftree-vectorize -fvect-cost-model=dynamic -Wall -Wextra -Werror \
+        -shared -static-libgcc -s \
+        -I"$headers" -I"$gen" -Ifmu_src/fmi2 -Ifmu_src/core -Ifmu_src/models \
+        -o "$dll" "$@" -lm
+    local exports imports extra d
+    exports=$("$MINGW_OBJDUMP" -p "$dll" |
+        sed -n '/\[Ordinal\/Name Pointer\] Table/,/^$/p' | awk '/\[/ && NR > 1 {print $NF}')
+    extra=$(echo "$exports" | grep -v '^fmi2' || true)
+    if [ -n "$extra" ] || [ -z "$exports" ]; then
+        echo "build.sh: $model.dll exports non-FMI symbols (or none): $extra" >&2
+        exit 1
+    fi
+    imports=$("$MINGW_OBJDUMP" -p "$dll" | awk '/DLL Name:/ {print $3}')
+    for d in $imports; do
+        case " $WIN_SYSTEM_DLLS " in
+            *" $d "*) ;;
+            *) echo "build.sh: $model.dll depends on $d, not a Windows system library" >&2
+               exit 1 ;;
+        esac
+    done
+}
+
 build_model() {
     local model=$1
     local gen=build/gen stage=build/fmu/$model
@@ -77,6 +114,7 @@ build_model() {
         echo "build.sh: $model.so exports non-FMI symbols: $extra" >&2
         exit 1
     fi
+    if [ -n "$MINGW_CC" ]; then build_win64 "$model" "$stage" "$headers" "$gen" "${srcs[@]}"; fi
     cp "modelDescription/$model.xml" "$stage/modelDescription.xml"
     # sources/: flat, everything an importer needs to compile the binary itself
     cp "${srcs[@]}" "$stage/sources/"

@@ -32,6 +32,8 @@ typedef enum {
 #define ANY_STATE (ST_INSTANTIATED | ST_INIT | ST_STEP_COMPLETE | ST_TERMINATED | ST_ERROR)
 #define MAX_STEP_SIZE 1.0e6      /* [s], so that one call cannot run for days */
 #define MAX_MESSAGE 2048
+/* sizes are printed as %llu: the Windows C runtime (msvcrt) knows no %zu */
+#define ULL(x) ((unsigned long long)(x))
 
 typedef struct Instance {
     FmuEnv env;
@@ -583,8 +585,8 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
         if (!value[i]) return fail(in, "fmi2SetString: %s is NULL", v->name);
         size_t n = strlen(value[i]);
         if (n >= in->m->string_capacity)
-            return fail(in, "fmi2SetString: %s is %zu characters long, above the limit %zu",
-                        v->name, n, in->m->string_capacity - 1);
+            return fail(in, "fmi2SetString: %s is %llu characters long, above the limit %llu",
+                        v->name, ULL(n), ULL(in->m->string_capacity - 1));
         memcpy(in->vars + v->offset, value[i], n + 1);
     }
     return fmi2OK;
@@ -804,7 +806,7 @@ static void state_write(const Instance *in, unsigned char *buf)
 static fmi2Status state_read(Instance *in, const unsigned char *buf, size_t size, const char *fn)
 {
     StateHeader h;
-    if (size < sizeof h) return fail(in, "%s: state of %zu bytes is too short", fn, size);
+    if (size < sizeof h) return fail(in, "%s: state of %llu bytes is too short", fn, ULL(size));
     memcpy(&h, buf, sizeof h);
     if (h.magic != STATE_MAGIC) return fail(in, "%s: not an FMU state of this model", fn);
     if (h.version != STATE_VERSION)
@@ -814,8 +816,8 @@ static fmi2Status state_read(Instance *in, const unsigned char *buf, size_t size
     if (strcmp(h.guid, in->m->guid) != 0)
         return fail(in, "%s: state of model GUID '%s', this is '%s'", fn, h.guid, in->m->guid);
     if (h.total_size != size)
-        return fail(in, "%s: state declares %llu bytes but has %zu", fn,
-                    (unsigned long long)h.total_size, size);
+        return fail(in, "%s: state declares %llu bytes but has %llu", fn,
+                    ULL(h.total_size), ULL(size));
     if (blob_checksum(buf, size) != h.checksum)
         return fail(in, "%s: state checksum does not match: the state is corrupted", fn);
     if (h.layer_state != ST_STEP_COMPLETE && h.layer_state != ST_INSTANTIATED &&
@@ -838,8 +840,8 @@ static fmi2Status state_read(Instance *in, const unsigned char *buf, size_t size
         if (in->m->state_size(model) != h.model_size) {
             in->m->destroy(model, &in->env);
             mem_free(in, saved_vars);
-            return fail(in, "%s: state holds %llu model bytes, its parameters need %zu", fn,
-                        (unsigned long long)h.model_size, in->m->state_size(model));
+            return fail(in, "%s: state holds %llu model bytes, its parameters need %llu", fn,
+                        ULL(h.model_size), ULL(in->m->state_size(model)));
         }
         const double dt = in->m->solver_step(model);
         const double tol = 1e-9 * fmax(1.0, fabs(h.time));
@@ -892,7 +894,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
         box = NULL;
     }
     if (!box) box = mem(in, sizeof(StateBox) + n);
-    if (!box) return fail(in, "fmi2GetFMUstate: out of memory for %zu bytes", n);
+    if (!box) return fail(in, "fmi2GetFMUstate: out of memory for %llu bytes", ULL(n));
     box->size = n;
     state_write(in, box->data);
     *FMUstate = box;
@@ -938,8 +940,8 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
     if (!FMUstate || !serializedState) return fail(in, "fmi2SerializeFMUstate: NULL argument");
     const StateBox *box = FMUstate;
     if (size < box->size)
-        return fail(in, "fmi2SerializeFMUstate: buffer of %zu bytes, the state needs %zu", size,
-                    box->size);
+        return fail(in, "fmi2SerializeFMUstate: buffer of %llu bytes, the state needs %llu",
+                    ULL(size), ULL(box->size));
     memcpy(serializedState, box->data, box->size);
     return fmi2OK;
 }
@@ -951,11 +953,12 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     if (!allowed(in, "fmi2DeSerializeFMUstate", ANY_STATE)) return fmi2Error;
     if (!serializedState || !FMUstate) return fail(in, "fmi2DeSerializeFMUstate: NULL argument");
     StateHeader h;
-    if (size < sizeof h) return fail(in, "fmi2DeSerializeFMUstate: %zu bytes is too short", size);
+    if (size < sizeof h) return fail(in, "fmi2DeSerializeFMUstate: %llu bytes is too short",
+                                     ULL(size));
     memcpy(&h, serializedState, sizeof h);
     if (h.magic != STATE_MAGIC || h.version != STATE_VERSION || h.total_size != size)
-        return fail(in, "fmi2DeSerializeFMUstate: not a version-%u state of %zu bytes",
-                    STATE_VERSION, size);
+        return fail(in, "fmi2DeSerializeFMUstate: not a version-%u state of %llu bytes",
+                    STATE_VERSION, ULL(size));
     if (blob_checksum((const unsigned char *)serializedState, size) != h.checksum)
         return fail(in, "fmi2DeSerializeFMUstate: state checksum does not match: the state is "
                         "corrupted");

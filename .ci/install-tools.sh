@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# Install the independent tools the drop-in checks use (README "Drop-in checks"), each pinned,
+# each skipped when already present, and print how long each step took:
+#
+#   apt (Debian)  gcc-mingw-w64-x86-64-win32 (binaries/win64), valgrind (memcheck), cmake
+#                 (fmpy compile of the source FMUs),
+#                 libclang-dev (fmi-sim's build: bindgen)
+#   crates.io     fmi-sim, installed with `cargo install --locked --root` into a cache folder
+#                 keyed by its version ($FMI_SIM_ROOT), so a warm machine skips the build
+#   PyPI          fmu-manipulation-toolbox (fmutool) is a test dependency in pyproject.toml,
+#                 installed into .venv by ./build.sh
+#
+#   .ci/install-tools.sh            install what is missing (needs root for apt, or sudo)
+#
+# Environment: FMI_SIM_ROOT (default ~/.cache/drillstring-friction/fmi-sim-$FMI_SIM_VERSION),
+# SKIP_APT=1 to install nothing from apt (a developer machine without root).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+FMI_SIM_VERSION=0.7.0
+FMI_SIM_ROOT=${FMI_SIM_ROOT:-$HOME/.cache/drillstring-friction/fmi-sim-$FMI_SIM_VERSION}
+# Debian 12 (bookworm) versions
+APT_PINS=(
+    "gcc-mingw-w64-x86-64-win32=12.2.0-14+deb12u1+25.2+b1"
+    "valgrind=1:3.19.0-1"
+    "libclang-dev=1:14.0-55.7~deb12u1"
+    "cmake=3.25.1-1"
+)
+
+timed() {
+    local what=$1
+    shift
+    local t0=$EPOCHREALTIME
+    "$@"
+    awk -v a="$t0" -v b="$EPOCHREALTIME" -v w="$what" \
+        'BEGIN { printf "== install-tools: %s took %.1f s\n", w, b - a }'
+}
+
+apt_missing() {
+    local pin name want have missing=()
+    for pin in "${APT_PINS[@]}"; do
+        name=${pin%%=*}
+        want=${pin#*=}
+        have=$(dpkg-query -W -f='${Status} ${Version}' "$name" 2>/dev/null || true)
+        if [ "$have" != "install ok installed $want" ]; then missing+=("$pin"); fi
+    done
+    echo "${missing[@]:-}"
+}
+
+install_apt() {
+    local missing
+    missing=$(apt_missing)
+    if [ -z "$missing" ]; then
+        echo "== install-tools: apt packages present (${APT_PINS[*]})"
+        return
+    fi
+    local sudo=()
+    [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+    # shellcheck disable=SC2086
+    timed "apt-get update" "${sudo[@]}" apt-get update -qq
+    # shellcheck disable=SC2086
+    timed "apt-get install $missing" "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive \
+        apt-get install -y -qq --no-install-recommends -o Dpkg::Use-Pty=0 $missing
+}
+
+install_fmi_sim() {
+    local bin=$FMI_SIM_ROOT/bin/fmi-sim
+    if [ -x "$bin" ] && "$bin" --version 2>/dev/null | grep -q "$FMI_SIM_VERSION"; then
+        echo "== install-tools: fmi-sim $FMI_SIM_VERSION present in $FMI_SIM_ROOT (cached)"
+        return
+    fi
+    if ! command -v cargo >/dev/null; then
+        echo "install-tools: cargo is not on PATH; fmi-sim cannot be built" >&2
+        exit 1
+    fi
+    mkdir -p "$FMI_SIM_ROOT"
+    # one job per core, optimised but without LTO: the binary only drives one FMU
+    timed "cargo install fmi-sim $FMI_SIM_VERSION (cold build)" \
+        cargo install --quiet --locked --version "$FMI_SIM_VERSION" --root "$FMI_SIM_ROOT" fmi-sim
+}
+
+if [ "${SKIP_APT:-0}" != 1 ]; then install_apt; fi
+install_fmi_sim
+echo "== install-tools: fmi-sim at $FMI_SIM_ROOT/bin/fmi-sim"
