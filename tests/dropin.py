@@ -1,0 +1,112 @@
+"""Shared helpers of the drop-in checks (README "Drop-in checks"): where the independent tools
+are, the two FMUs, and one reference input signal for the observer.
+
+A tool that ``.ci/install-tools.sh`` installs is required under CI (``CI=true``): a drop-in
+test whose tool is missing there fails, so a missing install step cannot pass as a skip. On a
+developer machine without the tool the test is skipped with the install command.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import zipfile
+from pathlib import Path
+from typing import Callable, Mapping
+
+import numpy as np
+import pytest
+
+from harness.fmu import FmuRunner, RunOutput, default_fmu
+
+ROOT = Path(__file__).resolve().parent.parent
+MODELS = ("DrillString", "FrictionObserver")
+FMI_SIM_VERSION = "0.7.0"
+INSTALL_HINT = "run .ci/install-tools.sh"
+
+
+def in_ci() -> bool:
+    """True when running under CI (``CI`` set to a true value, as ``.ci/run`` is run)."""
+    return os.environ.get("CI", "").lower() in ("1", "true", "yes")
+
+
+def missing_tool(what: str) -> None:
+    """Fail under CI, skip elsewhere: ``what`` is not installed."""
+    message = f"{what} is not installed ({INSTALL_HINT})"
+    if in_ci():
+        pytest.fail(message)
+    pytest.skip(message)
+
+
+def which(program: str) -> str:
+    """Path of ``program`` on PATH or in ``.venv/bin``; fails/skips as :func:`missing_tool`."""
+    venv = ROOT / ".venv" / "bin" / program
+    if venv.exists():
+        return str(venv)
+    found = shutil.which(program)
+    if found is None:
+        missing_tool(program)
+    return str(found)
+
+
+def fmi_sim() -> str:
+    """The fmi-sim binary that ``.ci/install-tools.sh`` built into its cache folder."""
+    root = os.environ.get(
+        "FMI_SIM_ROOT",
+        str(Path.home() / ".cache" / "drillstring-friction" / f"fmi-sim-{FMI_SIM_VERSION}"),
+    )
+    path = Path(root) / "bin" / "fmi-sim"
+    if not path.exists():
+        missing_tool(f"fmi-sim {FMI_SIM_VERSION} ({path})")
+    return str(path)
+
+
+def fmu_path(model: str) -> Path:
+    """The built ``dist/<model>.fmu``."""
+    return default_fmu(model)
+
+
+def strip_binaries(src: Path, dst: Path) -> None:
+    """Copy the FMU ``src`` to ``dst`` without its ``binaries/`` folder (a source-only FMU)."""
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
+        for info in zin.infolist():
+            if not info.filename.startswith("binaries/"):
+                zout.writestr(info, zin.read(info))
+
+
+def plant_record(stop_time: float = 20.0, step: float = 0.01) -> RunOutput:
+    """The reference plant run (DrillString defaults) whose measurements feed the observer."""
+    runner = FmuRunner(fmu_path("DrillString"), instance_name="dropin-plant")
+    try:
+        return runner.run({}, stop_time=stop_time, step=step, outputs=["tau_m", "omega_td"])
+    finally:
+        runner.close()
+
+
+def observer_inputs(record: RunOutput, step: float = 0.01) -> Callable[[float], Mapping[str, float]]:
+    """Input function for FrictionObserver: the plant's tau_m and omega_td at t."""
+
+    def inputs(t: float) -> Mapping[str, float]:
+        k = int(round(t / step))
+        return {"tau_m_meas": float(record["tau_m"][k]),
+                "omega_td_meas": float(record["omega_td"][k])}
+
+    return inputs
+
+
+def reference_run(model: str, path: Path, stop_time: float, record: RunOutput | None = None) -> RunOutput:
+    """Every output of ``model`` (the FMU at ``path``) over ``stop_time`` at 0.01 s, defaults;
+    the observer is fed ``record`` (a :func:`plant_record`)."""
+    runner = FmuRunner(path, instance_name=f"dropin-{model}")
+    try:
+        inputs = observer_inputs(record) if model == "FrictionObserver" else None
+        return runner.run({}, stop_time=stop_time, step=0.01, inputs=inputs)
+    finally:
+        runner.close()
+
+
+def assert_runs_identical(a: RunOutput, b: RunOutput) -> None:
+    """Bit-identical outputs, every variable, every point."""
+    assert set(a.values) == set(b.values)
+    for name in a.values:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
