@@ -64,8 +64,10 @@ install_apt() {
 }
 
 install_fmi_sim() {
-    local bin=$FMI_SIM_ROOT/bin/fmi-sim
-    if [ -x "$bin" ] && "$bin" --version 2>/dev/null | grep -q "$FMI_SIM_VERSION"; then
+    local bin=$FMI_SIM_ROOT/bin/fmi-sim version=""
+    # (fmi-sim prints its version through its error path and exits non-zero)
+    if [ -x "$bin" ]; then version=$("$bin" --version 2>&1 || true); fi
+    if [[ "$version" == *"fmi-sim $FMI_SIM_VERSION"* ]]; then
         echo "== install-tools: fmi-sim $FMI_SIM_VERSION present in $FMI_SIM_ROOT (cached)"
         return
     fi

@@ -1,0 +1,78 @@
+# Shared by tests/c/run.sh (ASan + UBSan) and tests/c/memcheck.sh (valgrind): the FMI headers,
+# the model sources as each XML lists them, and how to build the C tests, a model's shared
+# library and the dlopen driver with a given set of flags. Sourced from the repository root.
+
+GEN=build/gen
+if [ ! -f "$GEN/DrillString_vars.h" ]; then
+    echo "tests/c: $GEN/DrillString_vars.h is missing; run ./build.sh first" >&2
+    exit 2
+fi
+PY=.venv/bin/python
+[ -x "$PY" ] || PY=python3
+FMI_HEADERS=$("$PY" -c 'import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), "c-code"))' 2>/dev/null) || true
+if [ -z "$FMI_HEADERS" ] || [ ! -f "$FMI_HEADERS/fmi2Functions.h" ]; then
+    echo "tests/c: FMI headers not found (fmpy's c-code folder); run ./build.sh first" >&2
+    exit 2
+fi
+INCLUDES=(-Ifmu_src/core -Ifmu_src/fmi2 -Ifmu_src/models -I"$GEN" -I"$FMI_HEADERS")
+CORE_SRCS=(fmu_src/core/*.c)
+# the resources folder an instance is given (as in the FMU, taken from the source tree)
+RESOURCE_URI="file://$PWD/fmu_src/resources"
+
+# model_srcs MODEL: its sources as listed in its XML (as build.sh does), so that other models
+# in fmu_src/models (each defining fmu_model()) are not linked in
+model_srcs() {
+    local f d out=()
+    for f in $(sed -n 's/.*<File[^>]*name="\([^"]*\)".*/\1/p' "modelDescription/$1.xml"); do
+        for d in fmu_src/fmi2 fmu_src/core fmu_src/models; do
+            if [ -f "$d/$f" ]; then out+=("$d/$f"); break; fi
+        done
+    done
+    if [ ${#out[@]} -eq 0 ]; then
+        echo "tests/c: no <File> entries found in modelDescription/$1.xml" >&2
+        exit 2
+    fi
+    echo "${out[@]}"
+}
+
+# cbuild OUT_DIR NAME CFLAGS_ARRAY_NAME SOURCES... : one executable; 1 on failure
+cbuild() {
+    local out=$1 name=$2
+    local -n flags=$3
+    shift 3
+    echo "== building $out/$name"
+    if ! "$CC" "${flags[@]}" "${INCLUDES[@]}" -o "$out/$name" "$@" -lm -ldl; then
+        echo "FAIL: $name does not build" >&2
+        return 1
+    fi
+}
+
+# build_fmu_lib OUT_DIR MODEL CFLAGS_ARRAY_NAME : the model's shared library, as build.sh
+# builds it but with the given flags
+build_fmu_lib() {
+    local out=$1 model=$2
+    local -n lflags=$3
+    echo "== building $out/$model.so"
+    # shellcheck disable=SC2046
+    if ! "$CC" "${lflags[@]}" -fPIC -shared -fvisibility=hidden "${INCLUDES[@]}" \
+        -o "$out/$model.so" $(model_srcs "$model") -lm; then
+        echo "FAIL: $model.so does not build" >&2
+        return 1
+    fi
+}
+
+# driver_cmd DRIVER LIB MODEL: the fmu_driver command line of MODEL's reference run (below)
+driver_cmd() {
+    local driver=$1 lib=$2 model=$3
+    local -n spec=DRIVER_RUN_$model
+    local a
+    # shellcheck disable=SC2207
+    a=($("$PY" tests/c/fmu_args.py "$model" "${spec[@]:2}"))
+    echo "$driver $lib ${a[0]} $RESOURCE_URI ${spec[0]} ${spec[1]} ${a[*]:1}"
+}
+
+# The run each model's library gets in the driver: STOP STEP [input=value ...]; DrillString's
+# is the DefaultExperiment (120 s, the reference case).
+DRIVER_RUN_DrillString=(120 0.01)
+DRIVER_RUN_FrictionObserver=(20 0.01 tau_m_meas=9000 omega_td_meas=6)
+DRIVER_MODELS=(DrillString FrictionObserver)

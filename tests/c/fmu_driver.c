@@ -1,0 +1,200 @@
+/* A minimal FMI 2.0 co-simulation importer for the memory checks (tests/c/run.sh under ASan +
+ * UBSan, tests/c/memcheck.sh under valgrind): it loads an FMU binary with dlopen, as a
+ * simulation tool does, and knows nothing of the model.
+ *
+ *   fmu_driver LIB GUID RESOURCE_URI STOP STEP OUT_VRS [VR=VALUE ...]
+ *
+ * OUT_VRS is a comma-separated list of Real output value references; each VR=VALUE sets a
+ * Real input (held for the whole run). The run: instantiate, initialise, doStep(STEP) to STOP
+ * reading the outputs after every step (each must be finite); at STOP/2 the FMU state is
+ * taken, serialised, deserialised and the second half is run again from it (it must give the
+ * same outputs bit for bit); then fmi2Reset and one more second; terminate and free. Prints a
+ * summary line; exits 0 only if every call returned fmi2OK and every check held. */
+#define _POSIX_C_SOURCE 200809L
+
+#include <dlfcn.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+
+#define MAX_VARS 256
+
+typedef struct Api {
+    fmi2InstantiateTYPE *instantiate;
+    fmi2FreeInstanceTYPE *free_instance;
+    fmi2SetupExperimentTYPE *setup;
+    fmi2EnterInitializationModeTYPE *enter_init;
+    fmi2ExitInitializationModeTYPE *exit_init;
+    fmi2TerminateTYPE *terminate;
+    fmi2ResetTYPE *reset;
+    fmi2GetRealTYPE *get_real;
+    fmi2SetRealTYPE *set_real;
+    fmi2DoStepTYPE *do_step;
+    fmi2GetFMUstateTYPE *get_state;
+    fmi2SetFMUstateTYPE *set_state;
+    fmi2FreeFMUstateTYPE *free_state;
+    fmi2SerializedFMUstateSizeTYPE *state_size;
+    fmi2SerializeFMUstateTYPE *serialize;
+    fmi2DeSerializeFMUstateTYPE *deserialize;
+} Api;
+
+static void logger(fmi2ComponentEnvironment env, fmi2String instanceName, fmi2Status status,
+                   fmi2String category, fmi2String message, ...)
+{
+    int *n_error = env;
+    char buf[4096];
+    va_list ap;
+    va_start(ap, message);
+    vsnprintf(buf, sizeof buf, message, ap);
+    va_end(ap);
+    printf("   [log %s %d %s] %s\n", instanceName, (int)status, category, buf);
+    if (status >= fmi2Error) (*n_error)++;
+}
+
+static void *sym(void *lib, const char *name)
+{
+    void *p = dlsym(lib, name);
+    if (!p) {
+        fprintf(stderr, "fmu_driver: %s not exported\n", name);
+        exit(2);
+    }
+    return p;
+}
+
+static int ok(fmi2Status st, const char *what)
+{
+    if (st == fmi2OK) return 1;
+    printf("FAIL: %s returned %d\n", what, (int)st);
+    return 0;
+}
+
+/* n steps of h from *t; outputs of each step into out[k*nv ...] (may be NULL). */
+static int run(const Api *api, fmi2Component c, double *t, double h, long n,
+               const fmi2ValueReference *vr, size_t nv, double *out)
+{
+    double y[MAX_VARS];
+    for (long k = 0; k < n; k++) {
+        if (!ok(api->do_step(c, *t, h, fmi2True), "fmi2DoStep")) return 0;
+        *t += h;
+        if (!ok(api->get_real(c, vr, nv, y), "fmi2GetReal")) return 0;
+        for (size_t j = 0; j < nv; j++)
+            if (!isfinite(y[j])) {
+                printf("FAIL: output vr %u = %g at t = %g s\n", vr[j], y[j], *t);
+                return 0;
+            }
+        if (out) memcpy(out + (size_t)k * nv, y, nv * sizeof(double));
+    }
+    return 1;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 7) {
+        fprintf(stderr, "usage: fmu_driver LIB GUID RESOURCE_URI STOP STEP OUT_VRS [VR=VALUE ...]\n");
+        return 2;
+    }
+    const double stop = atof(argv[4]), h = atof(argv[5]);
+    fmi2ValueReference vr[MAX_VARS];
+    size_t nv = 0;
+    for (char *tok = strtok(argv[6], ","); tok && nv < MAX_VARS; tok = strtok(NULL, ","))
+        vr[nv++] = (fmi2ValueReference)strtoul(tok, NULL, 10);
+    const long n = (long)(stop / h + 0.5), half = n / 2;
+    if (nv == 0 || n < 2 || !(h > 0.0)) {
+        fprintf(stderr, "fmu_driver: need outputs and at least two steps\n");
+        return 2;
+    }
+
+    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
+    if (!lib) {
+        fprintf(stderr, "fmu_driver: %s\n", dlerror());
+        return 2;
+    }
+    Api api;
+    *(void **)&api.instantiate = sym(lib, "fmi2Instantiate");
+    *(void **)&api.free_instance = sym(lib, "fmi2FreeInstance");
+    *(void **)&api.setup = sym(lib, "fmi2SetupExperiment");
+    *(void **)&api.enter_init = sym(lib, "fmi2EnterInitializationMode");
+    *(void **)&api.exit_init = sym(lib, "fmi2ExitInitializationMode");
+    *(void **)&api.terminate = sym(lib, "fmi2Terminate");
+    *(void **)&api.reset = sym(lib, "fmi2Reset");
+    *(void **)&api.get_real = sym(lib, "fmi2GetReal");
+    *(void **)&api.set_real = sym(lib, "fmi2SetReal");
+    *(void **)&api.do_step = sym(lib, "fmi2DoStep");
+    *(void **)&api.get_state = sym(lib, "fmi2GetFMUstate");
+    *(void **)&api.set_state = sym(lib, "fmi2SetFMUstate");
+    *(void **)&api.free_state = sym(lib, "fmi2FreeFMUstate");
+    *(void **)&api.state_size = sym(lib, "fmi2SerializedFMUstateSize");
+    *(void **)&api.serialize = sym(lib, "fmi2SerializeFMUstate");
+    *(void **)&api.deserialize = sym(lib, "fmi2DeSerializeFMUstate");
+
+    int n_error = 0, good = 1;
+    const fmi2CallbackFunctions cb = {logger, calloc, free, NULL, &n_error};
+    fmi2Component c = api.instantiate("driver", fmi2CoSimulation, argv[2], argv[3], &cb,
+                                      fmi2False, fmi2False);
+    if (!c) {
+        printf("FAIL: fmi2Instantiate\n");
+        dlclose(lib);
+        return 1;
+    }
+    good &= ok(api.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
+    good &= ok(api.enter_init(c), "fmi2EnterInitializationMode");
+    for (int i = 7; i < argc && good; i++) {
+        fmi2ValueReference in_vr = (fmi2ValueReference)strtoul(argv[i], NULL, 10);
+        const char *eq = strchr(argv[i], '=');
+        double x = eq ? atof(eq + 1) : 0.0;
+        good &= ok(api.set_real(c, &in_vr, 1, &x), "fmi2SetReal(input)");
+    }
+    good &= ok(api.exit_init(c), "fmi2ExitInitializationMode");
+
+    double *first = calloc((size_t)(n - half) * nv, sizeof(double));
+    double *again = calloc((size_t)(n - half) * nv, sizeof(double));
+    double t = 0.0, t_half = 0.0;
+    fmi2FMUstate state = NULL, restored = NULL;
+    size_t size = 0;
+    fmi2Byte *blob = NULL;
+    if (good && first && again) {
+        good &= run(&api, c, &t, h, half, vr, nv, NULL);
+        t_half = t;
+        good = good && ok(api.get_state(c, &state), "fmi2GetFMUstate") &&
+               ok(api.state_size(c, state, &size), "fmi2SerializedFMUstateSize");
+        if (good && (blob = malloc(size)) != NULL) {
+            good = ok(api.serialize(c, state, blob, size), "fmi2SerializeFMUstate") &&
+                   run(&api, c, &t, h, n - half, vr, nv, first) &&
+                   ok(api.deserialize(c, blob, size, &restored), "fmi2DeSerializeFMUstate") &&
+                   ok(api.set_state(c, restored), "fmi2SetFMUstate");
+            t = t_half;
+            good = good && run(&api, c, &t, h, n - half, vr, nv, again);
+            if (good && memcmp(first, again, (size_t)(n - half) * nv * sizeof(double)) != 0) {
+                printf("FAIL: the run restored from the state differs from the original\n");
+                good = 0;
+            }
+        } else {
+            good = 0;
+        }
+        if (state) good &= ok(api.free_state(c, &state), "fmi2FreeFMUstate");
+        if (restored) good &= ok(api.free_state(c, &restored), "fmi2FreeFMUstate");
+        /* reset and one more second */
+        good = good && ok(api.reset(c), "fmi2Reset") &&
+               ok(api.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment") &&
+               ok(api.enter_init(c), "fmi2EnterInitializationMode") &&
+               ok(api.exit_init(c), "fmi2ExitInitializationMode");
+        t = 0.0;
+        good = good && run(&api, c, &t, h, (long)(1.0 / h + 0.5), vr, nv, NULL) &&
+               ok(api.terminate(c), "fmi2Terminate");
+    } else {
+        good = 0;
+    }
+    printf("%s: %s, %ld steps of %g s, %zu outputs, state of %zu bytes restored identically, "
+           "%d errors logged\n",
+           good && n_error == 0 ? "PASS" : "FAIL", argv[1], n, h, nv, size, n_error);
+    api.free_instance(c);
+    free(blob);
+    free(first);
+    free(again);
+    dlclose(lib);
+    return good && n_error == 0 ? 0 : 1;
+}
