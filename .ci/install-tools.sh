@@ -10,7 +10,11 @@
 #   PyPI          fmu-manipulation-toolbox (fmutool) is a test dependency in pyproject.toml,
 #                 installed into .venv by ./build.sh
 #
-#   .ci/install-tools.sh            install what is missing (needs root for apt, or sudo)
+#   .ci/install-tools.sh [apt|fmi-sim]   install what is missing (all, or one part); apt
+#                                        needs root or sudo
+#
+# Measured here (2 cores shared with other jobs): apt cold 10 s (update 1 s, mingw-w64 and
+# libclang-dev 9 s); fmi-sim cold build 626 s, warm (cached) 0.1 s.
 #
 # Environment: FMI_SIM_ROOT (default ~/.cache/drillstring-friction/fmi-sim-$FMI_SIM_VERSION),
 # SKIP_APT=1 to install nothing from apt (a developer machine without root).
@@ -71,6 +75,7 @@ install_fmi_sim() {
         echo "== install-tools: fmi-sim $FMI_SIM_VERSION present in $FMI_SIM_ROOT (cached)"
         return
     fi
+    PATH=$PATH:$HOME/.cargo/bin  # rustup's default place, if the caller's PATH lacks it
     if ! command -v cargo >/dev/null; then
         echo "install-tools: cargo is not on PATH; fmi-sim cannot be built" >&2
         exit 1
@@ -81,6 +86,13 @@ install_fmi_sim() {
         cargo install --quiet --locked --version "$FMI_SIM_VERSION" --root "$FMI_SIM_ROOT" fmi-sim
 }
 
-if [ "${SKIP_APT:-0}" != 1 ]; then install_apt; fi
-install_fmi_sim
-echo "== install-tools: fmi-sim at $FMI_SIM_ROOT/bin/fmi-sim"
+what=${1:-all}
+case "$what" in
+    all|apt|fmi-sim) ;;
+    *) echo "usage: .ci/install-tools.sh [apt|fmi-sim]" >&2; exit 2 ;;
+esac
+if [ "$what" != fmi-sim ] && [ "${SKIP_APT:-0}" != 1 ]; then install_apt; fi
+if [ "$what" != apt ]; then
+    install_fmi_sim
+    echo "== install-tools: fmi-sim at $FMI_SIM_ROOT/bin/fmi-sim"
+fi
