@@ -47,6 +47,22 @@ cbuild() {
     fi
 }
 
+# c_tests RUN: build the C unit tests (test_core, test_observer, test_fmi) with the caller's
+# CFLAGS into $OUT and run each as RUN NAME BINARY; a build failure sets status=1
+c_tests() {
+    local run=$1
+    if cbuild "$OUT" test_core CFLAGS tests/c/test_core.c "${CORE_SRCS[@]}"; then
+        "$run" test_core "$OUT/test_core"
+    else status=1; fi
+    if cbuild "$OUT" test_observer CFLAGS tests/c/test_observer.c "${CORE_SRCS[@]}"; then
+        "$run" test_observer "$OUT/test_observer"
+    else status=1; fi
+    # shellcheck disable=SC2046
+    if cbuild "$OUT" test_fmi CFLAGS tests/c/test_fmi.c $(model_srcs DrillString); then
+        "$run" test_fmi "$OUT/test_fmi"
+    else status=1; fi
+}
+
 # build_fmu_lib OUT_DIR MODEL CFLAGS_ARRAY_NAME : the model's shared library, as build.sh
 # builds it but with the given flags
 build_fmu_lib() {

@@ -49,16 +49,7 @@ memcheck() {
     fi
 }
 
-if cbuild "$OUT" test_core CFLAGS tests/c/test_core.c "${CORE_SRCS[@]}"; then
-    memcheck test_core "$OUT/test_core"
-else status=1; fi
-if cbuild "$OUT" test_observer CFLAGS tests/c/test_observer.c "${CORE_SRCS[@]}"; then
-    memcheck test_observer "$OUT/test_observer"
-else status=1; fi
-# shellcheck disable=SC2046
-if cbuild "$OUT" test_fmi CFLAGS tests/c/test_fmi.c $(model_srcs DrillString); then
-    memcheck test_fmi "$OUT/test_fmi"
-else status=1; fi
+c_tests memcheck
 if cbuild "$OUT" fmu_driver CFLAGS tests/c/fmu_driver.c; then
     for m in "${DRIVER_MODELS[@]}"; do
         mkdir -p "$OUT/$m"

@@ -35,17 +35,7 @@ runtest() {
     [ $rc -eq 0 ] || status=1
 }
 
-# shellcheck disable=SC2046
-if cbuild "$OUT" test_core CFLAGS tests/c/test_core.c "${CORE_SRCS[@]}"; then
-    runtest test_core "$OUT/test_core"
-else status=1; fi
-if cbuild "$OUT" test_observer CFLAGS tests/c/test_observer.c "${CORE_SRCS[@]}"; then
-    runtest test_observer "$OUT/test_observer"
-else status=1; fi
-# shellcheck disable=SC2046
-if cbuild "$OUT" test_fmi CFLAGS tests/c/test_fmi.c $(model_srcs DrillString); then
-    runtest test_fmi "$OUT/test_fmi"
-else status=1; fi
+c_tests runtest
 if cbuild "$OUT" fmu_driver CFLAGS tests/c/fmu_driver.c; then
     for m in "${DRIVER_MODELS[@]}"; do
         if build_fmu_lib "$OUT" "$m" CFLAGS; then
