@@ -34,10 +34,11 @@ APT_PINS=(
 timed() {
     local what=$1
     shift
-    local t0=$EPOCHREALTIME
-    "$@"
-    awk -v a="$t0" -v b="$EPOCHREALTIME" -v w="$what" \
-        'BEGIN { printf "== install-tools: %s took %.1f s\n", w, b - a }'
+    local t0=$EPOCHREALTIME rc=0
+    "$@" || rc=$?
+    awk -v a="$t0" -v b="$EPOCHREALTIME" -v w="$what" -v rc="$rc" \
+        'BEGIN { printf "== install-tools: %s took %.1f s%s\n", w, b - a, rc ? " and FAILED" : "" }'
+    return "$rc"
 }
 
 apt_missing() {
@@ -63,8 +64,18 @@ install_apt() {
     # shellcheck disable=SC2086
     timed "apt-get update" "${sudo[@]}" apt-get update -qq
     # shellcheck disable=SC2086
-    timed "apt-get install $missing" "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive \
-        apt-get install -y -qq --no-install-recommends -o Dpkg::Use-Pty=0 $missing
+    if ! timed "apt-get install $missing" "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive \
+        apt-get install -y -qq --no-install-recommends -o Dpkg::Use-Pty=0 $missing; then
+        # a Debian point release replaces a pinned version on the mirror: take the current one
+        # rather than fail, and say which versions were installed
+        local names=() pin
+        for pin in $missing; do names+=("${pin%%=*}"); done
+        echo "install-tools: the pinned versions are not on the mirror; installing the current" \
+            "ones of ${names[*]}" >&2
+        timed "apt-get install ${names[*]}" "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive \
+            apt-get install -y -qq --no-install-recommends -o Dpkg::Use-Pty=0 "${names[@]}"
+        dpkg-query -W -f='== install-tools: ${Package} ${Version}\n' "${names[@]}"
+    fi
 }
 
 install_fmi_sim() {
