@@ -14,6 +14,12 @@ everything that determines its result (start values, sampled point, seed, noise,
 A finished run is written (to a temporary name, then renamed) as soon as the client receives it;
 running the same spec into the same folder again skips the runs already there.
 
+With a ``process`` function (:class:`RunProcessor`), each worker hands the run's noise-free
+record to it instead of returning the record, and the JSON document it returns is the run's
+result, written to ``DIR/runs/<id>.json`` (used by :mod:`harness.compare` to estimate on the
+workers and keep only the estimates). Everything else (batches, resume, failures, progress) is
+the same.
+
 Workers: a LocalCluster with one single-threaded worker process per core by default, or an
 existing scheduler. Each worker process loads the FMU once (:func:`harness.fmu.get_runner`)
 and loops over its runs (reset, set start values, simulate). Runs go to workers in small
@@ -30,7 +36,7 @@ import time
 import traceback
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Callable, Iterable, Protocol, Sequence
 
 from .campaign_spec import F_RAT, CampaignSpec, RandomSampling, RunSpec
 from .fmu import FmuError, discard_runner, get_runner
@@ -38,10 +44,23 @@ from .record import PROJECT_VERSION, GroundTruth, Record, atomic_write_bytes, sa
 from .simulation import simulate_with_truth
 
 __all__ = [
-    "F_RAT", "Campaign", "CampaignSpec", "CampaignSummary", "RandomSampling", "RunResult",
-    "RunSpec", "SpecMismatch", "completed_runs", "execute_runs", "iter_records", "local_cluster",
-    "make_batches", "run_campaign",
+    "F_RAT", "Campaign", "CampaignSpec", "CampaignSummary", "RandomSampling", "RunProcessor",
+    "RunResult", "RunSpec", "SpecMismatch", "completed_runs", "execute_runs", "iter_payloads",
+    "iter_records", "local_cluster", "make_batches", "run_campaign",
 ]
+
+
+class RunProcessor(Protocol):
+    """Worker-side work on one run's simulation: ``process(run, record, truth) -> document``.
+
+    ``record`` is the run's noise-free record (the run's campaign metadata in ``record.meta``),
+    ``truth`` its ground truth; the processor adds noise itself (``run.noise``, ``run.seed``)
+    as it needs. The returned JSON-able dict is written to ``DIR/runs/<id>.json``. An exception
+    makes the run a recorded failure. It must be picklable (a module-level function or a
+    dataclass instance) to reach dask workers.
+    """
+
+    def __call__(self, run: RunSpec, record: Record, truth: GroundTruth) -> dict[str, Any]: ...
 
 # ---- worker side ------------------------------------------------------------------------------
 @dataclass
@@ -58,32 +77,49 @@ class RunResult:
     traceback: str | None = None
     elapsed: float = 0.0
     worker_pid: int = 0
+    payload: dict[str, Any] | None = None
 
 
-def execute_runs(fmu_path: str, runs: Sequence[RunSpec]) -> list[RunResult]:
+# The last noise-free simulation of this process: the next batch of the same point (its other
+# noise seeds) reuses it. (key, record, truth)
+_LAST_SIMULATION: tuple[str, Record, GroundTruth] | None = None
+
+
+def _simulation(fmu_path: str, run: RunSpec) -> tuple[Record, GroundTruth]:
+    global _LAST_SIMULATION
+    key = fmu_path + "\n" + run.simulation_key
+    if _LAST_SIMULATION is not None and _LAST_SIMULATION[0] == key:
+        return _LAST_SIMULATION[1], _LAST_SIMULATION[2]
+    _LAST_SIMULATION = None
+    rec, truth = simulate_with_truth(run.start_values, run.stop_time, run.sample_rate,
+                                     fmu=get_runner(fmu_path), tau_surface=run.tau_surface)
+    _LAST_SIMULATION = (key, rec, truth)
+    return rec, truth
+
+
+def execute_runs(fmu_path: str, runs: Sequence[RunSpec],
+                 process: RunProcessor | None = None) -> list[RunResult]:
     """Run a batch in this process (a dask worker, or the client in serial mode).
 
     The process's cached runner is used (the FMU is loaded once per process); runs of the same
-    parameter point share one simulation. An exception in one run is caught and returned as a
-    failed :class:`RunResult`; the batch goes on.
+    parameter point share one simulation (also across consecutive batches in one process).
+    With ``process``, the noise-free record goes to it and its document is the result
+    (``RunResult.payload``; no record is returned). An exception in one run is caught and
+    returned as a failed :class:`RunResult`; the batch goes on.
     """
     results: list[RunResult] = []
-    cache_key: str | None = None
-    cached: tuple[Record, GroundTruth] | None = None
     for run in runs:
         t0 = time.perf_counter()
         try:
-            if run.simulation_key != cache_key:
-                cache_key, cached = None, None
-                rec, truth = simulate_with_truth(
-                    run.start_values, run.stop_time, run.sample_rate, fmu=get_runner(fmu_path),
-                    tau_surface=run.tau_surface,
-                )
-                cache_key, cached = run.simulation_key, (rec, truth)
-            assert cached is not None
-            rec, truth = cached
+            rec, truth = _simulation(fmu_path, run)
             meta = {"campaign": run.campaign, "run_id": run.id, "index": run.index,
                     "point": run.point}
+            if process is not None:
+                payload = process(run, replace(rec, meta={**rec.meta, **meta}), truth)
+                results.append(RunResult(run.id, True, payload=payload,
+                                         elapsed=time.perf_counter() - t0,
+                                         worker_pid=os.getpid()))
+                continue
             if run.noise is not None and run.seed is not None:
                 noisy = run.noise.apply(rec, run.seed)
                 truth = GroundTruth(truth.time, truth.omega_bit, truth.min_omega,
@@ -176,8 +212,12 @@ def _check_names(spec: CampaignSpec, path: Path) -> None:
         raise ValueError(f"{md.modelName} has no parameter or input named {bad}")
 
 
-def _run_path(out: Path, run_id: str) -> Path:
-    return out / "runs" / f"{run_id}.npz"
+def _result_suffix(process: RunProcessor | None) -> str:
+    return ".npz" if process is None else ".json"
+
+
+def _run_path(out: Path, run_id: str, suffix: str = ".npz") -> Path:
+    return out / "runs" / f"{run_id}{suffix}"
 
 
 def _fail_path(out: Path, run_id: str) -> Path:
@@ -234,6 +274,8 @@ def run_campaign(
     force: bool = False,
     batch_size: int | None = None,
     on_result: Callable[[RunResult], None] | None = None,
+    process: RunProcessor | None = None,
+    seeds_per_batch: int = 32,
 ) -> CampaignSummary:
     """Run a campaign into ``out_dir``; resume what a previous call left undone.
 
@@ -265,6 +307,13 @@ def run_campaign(
         Distinct parameter points per task (default: a few, scaled to the work per worker).
     on_result : callable, optional
         Called in the client with each :class:`RunResult` after it is written.
+    process : RunProcessor, optional
+        Run on the workers on each run's noise-free record; its JSON document is the run's
+        result (``runs/<id>.json`` instead of ``runs/<id>.npz``).
+    seeds_per_batch : int
+        At most this many runs of one parameter point (its noise seeds) per task; smaller
+        spreads a point's seeds over the workers when each run costs much more than its
+        simulation (a process reuses its last simulation across batches).
 
     Returns
     -------
@@ -296,9 +345,10 @@ def run_campaign(
     _check_names(spec, fmu_path)
     guid = _fmu_guid(fmu_path)
 
+    suffix = _result_suffix(process)
     runs = spec.runs()
     by_id = {r.id: r for r in runs}
-    done = {p.stem for p in (out / "runs").glob("*.npz")}
+    done = {p.stem for p in (out / "runs").glob(f"*{suffix}")}
     failed_before = {p.stem for p in (out / "failed").glob("*.json")}
     todo = [r for r in runs if r.id not in done and (retry_failed or r.id not in failed_before)]
     skipped = len(runs) - len(todo)
@@ -310,7 +360,11 @@ def run_campaign(
 
     def handle(res: RunResult) -> None:
         run = by_id[res.id]
-        if res.ok:
+        if res.ok and process is not None:
+            text = to_json(res.payload, indent=1, allow_nan=True) + "\n"
+            atomic_write_bytes(_run_path(out, res.id, suffix), lambda f: f.write(text.encode()))
+            _fail_path(out, res.id).unlink(missing_ok=True)
+        elif res.ok:
             assert res.record is not None
             save_record(_run_path(out, res.id), res.record, res.truth)
             _fail_path(out, res.id).unlink(missing_ok=True)
@@ -323,19 +377,21 @@ def run_campaign(
     n_workers = 0
     try:
         if serial or workers == 0:
-            for batch in make_batches(todo, batch_size or 1):
-                for res in execute_runs(str(fmu_path), batch):
+            for batch in make_batches(todo, batch_size or 1, seeds_per_batch):
+                for res in execute_runs(str(fmu_path), batch, process):
                     handle(res)
         elif todo:
             n_workers = _run_distributed(
                 todo, str(fmu_path), handle, workers=workers, scheduler=scheduler,
-                client=client, batch_size=batch_size,
+                client=client, batch_size=batch_size, process=process,
+                seeds_per_batch=seeds_per_batch,
             )
     finally:
         prog.close()
     elapsed = time.perf_counter() - t0
 
-    summary = _summarise(spec, out, runs, prog, skipped, elapsed, n_workers, fmu_path, guid)
+    summary = _summarise(spec, out, runs, prog, skipped, elapsed, n_workers, fmu_path, guid,
+                         suffix)
     text = to_json(summary.to_dict(), indent=2) + "\n"
     atomic_write_bytes(out / "summary.json", lambda f: f.write(text.encode()))
     return summary
@@ -361,6 +417,7 @@ def local_cluster(workers: int | None = None) -> Any:
 def _run_distributed(
     todo: Sequence[RunSpec], fmu_path: str, handle: Callable[[RunResult], None], *,
     workers: int | None, scheduler: str | None, client: Any, batch_size: int | None,
+    process: RunProcessor | None = None, seeds_per_batch: int = 32,
 ) -> int:
     from distributed import Client, as_completed
 
@@ -377,8 +434,9 @@ def _run_distributed(
         if batch_size is None:
             # a few batches per worker for balance, at most 4 points per task
             batch_size = max(1, min(4, math.ceil(len(todo) / (4 * n_workers))))
-        batches = make_batches(todo, batch_size)
-        futures = {client.submit(execute_runs, fmu_path, b, pure=False): b for b in batches}
+        batches = make_batches(todo, batch_size, seeds_per_batch)
+        futures = {client.submit(execute_runs, fmu_path, b, process, pure=False): b
+                   for b in batches}
         pending = as_completed(list(futures))
         for fut in pending:
             batch = futures.pop(fut)
@@ -388,7 +446,8 @@ def _run_distributed(
                 if len(batch) > 1:
                     # run the batch's runs one by one, so one bad run does not fail the others
                     for r in batch:
-                        single = client.submit(execute_runs, fmu_path, [r], pure=False)
+                        single = client.submit(execute_runs, fmu_path, [r], process,
+                                               pure=False)
                         futures[single] = [r]
                         pending.add(single)
                     fut.release()
@@ -408,9 +467,9 @@ def _run_distributed(
 
 def _summarise(spec: CampaignSpec, out: Path, runs: Sequence[RunSpec], prog: _Progress,
                skipped: int, elapsed: float, n_workers: int, fmu_path: Path,
-               guid: str) -> CampaignSummary:
+               guid: str, suffix: str = ".npz") -> CampaignSummary:
     ids = [r.id for r in runs]
-    done = {p.stem for p in (out / "runs").glob("*.npz")}
+    done = {p.stem for p in (out / "runs").glob(f"*{suffix}")}
     failed_files = {p.stem: p for p in (out / "failed").glob("*.json")}
     failures = []
     for rid in ids:
@@ -433,6 +492,12 @@ def _summarise(spec: CampaignSpec, out: Path, runs: Sequence[RunSpec], prog: _Pr
 def completed_runs(out_dir: str | os.PathLike) -> list[Path]:
     """The run files of a campaign folder, in id order."""
     return sorted((Path(out_dir) / "runs").glob("*.npz"))
+
+
+def iter_payloads(out_dir: str | os.PathLike) -> Iterable[dict[str, Any]]:
+    """The documents of a processed campaign's finished runs (``runs/<id>.json``), in id order."""
+    for p in sorted((Path(out_dir) / "runs").glob("*.json")):
+        yield json.loads(p.read_text())
 
 
 def iter_records(out_dir: str | os.PathLike) -> Iterable[tuple[Record, GroundTruth | None]]:

@@ -252,6 +252,45 @@ def cmd_estimate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_compare(args: argparse.Namespace) -> int:
+    # The top of the harness: compare and report import the estimators.
+    from .compare import CompareConfig, ExperimentMismatch, run_compare
+    from .report import summary_table
+
+    try:
+        cfg = CompareConfig(
+            cases=tuple(args.case or ("1", "2", "1-text")), runs=args.runs,
+            first_seed=args.first_seed, snr_db=args.snr,
+            observer_duration=args.observer_duration, short_duration=args.duration,
+            methods=tuple(args.method or ("observer", "rdf", "ml")), ml_model=args.ml_model,
+        )
+    except (KeyError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    if args.workers is not None and args.workers < 0:
+        print("error: --workers must be >= 0", file=sys.stderr)
+        return 1
+    command = "python -m harness compare " + " ".join(sys.argv[2:]) if args.command_line is None \
+        else args.command_line
+    try:
+        res = run_compare(cfg, args.out, workers=args.workers, scheduler=args.scheduler,
+                          progress=not args.no_progress, retry_failed=args.retry_failed,
+                          force=args.force, figures=not args.no_report, command=command,
+                          say=print)
+    except (ExperimentMismatch, FileNotFoundError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    print()
+    print(summary_table(res.doc))
+    print()
+    print(f"runs: {res.doc['wall_s']:.0f} s wall on {res.doc['workers'] or 'no'} dask workers; "
+          f"total {res.doc['total_wall_s']:.0f} s; load average "
+          f"{res.doc['machine']['load_avg_start']} -> {res.doc['machine']['load_avg_end']}")
+    print(f"wrote {res.out / 'compare.json'}" + (f" and {res.report}" if res.report else ""))
+    incomplete = any(cs["n_done"] < cs["n_runs"] for cs in res.cases.values())
+    return 3 if incomplete else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m harness",
@@ -355,6 +394,46 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--fit-damping", action="store_true", help="fit k_t jointly with mu_k")
     r.add_argument("--plot", metavar="PNG", help="write the S-versus-bound curve")
     r.set_defaults(func=cmd_rdf)
+    k = sub.add_parser(
+        "compare",
+        help="the main job: Tables II/III, the three estimators on N noisy runs per case",
+        description=(
+            "For each case, N noisy runs (noise seeds), each estimated by the adaptive observer\n"
+            "(600 s record), the RDF and the ML estimator (its first 120 s, same noise seed),\n"
+            "on a local dask cluster with a progress bar; one file per run in\n"
+            "DIR/cases/<case>/runs/ (a re-run resumes; failures are recorded). Writes\n"
+            "DIR/compare.json (mean, std, bias, RMSE, n, the paper's mean and std, runtime per\n"
+            "estimate), DIR/report.md (Tables II/III beside the paper's) and DIR/figures/.\n"
+            "Exit status 0 when every run is done, 3 when some failed, 1 on an error."
+        ),
+        epilog="example: python -m harness compare --case 1 --case 2 --runs 75 --out out/compare",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    k.add_argument("--case", action="append", choices=["1", "2", "1-text"], default=None,
+                   help="a case (repeatable; default: 1, 2 and 1-text)")
+    k.add_argument("--runs", type=int, default=75, help="noisy runs per case (75, the paper's)")
+    k.add_argument("--out", required=True, metavar="DIR", help="output folder (resumed if it exists)")
+    k.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="local dask worker processes (default: one per core; 0: serial)")
+    k.add_argument("--scheduler", metavar="ADDR", default=None,
+                   help="address of a running dask scheduler instead of a local cluster")
+    k.add_argument("--snr", type=float, default=10.0, help="SNR of the noise [dB] (10)")
+    k.add_argument("--first-seed", type=int, default=0, help="first noise seed (0)")
+    k.add_argument("--observer-duration", type=float, default=600.0,
+                   help="simulated record, the observer's [s] (600)")
+    k.add_argument("--duration", type=float, default=120.0,
+                   help="the RDF's and ML estimator's record, its first part [s] (120)")
+    k.add_argument("--method", action="append", choices=["observer", "rdf", "ml"], default=None,
+                   help="an estimator (repeatable; default all three)")
+    k.add_argument("--ml-model", default=None, metavar="PATH",
+                   help="the ML network (default estimators/ml/models/case_depth_2500m)")
+    k.add_argument("--retry-failed", action="store_true", help="re-run runs recorded as failed")
+    k.add_argument("--force", action="store_true",
+                   help="continue in DIR although it was made with other settings")
+    k.add_argument("--no-report", action="store_true", help="compare.json only: no report, no figures")
+    k.add_argument("--no-progress", action="store_true", help="no progress bars")
+    k.add_argument("--command-line", default=None, help=argparse.SUPPRESS)
+    k.set_defaults(func=cmd_compare)
     e = sub.add_parser(
         "estimate",
         help="estimate the friction factors of a saved record with one of the three methods",

@@ -41,12 +41,14 @@ def plot_time_series(
     return save_figure(fig, path)
 
 
-def save_figure(fig: "plt.Figure", path: str | Path, dpi: float | str = 110) -> Path:
+def save_figure(fig: "plt.Figure", path: str | Path, dpi: float | str = 110,
+                rect: tuple[float, float, float, float] | None = None) -> Path:
     """Lay out, write as PNG (creating the folder) and close a figure; returns the path.
 
-    ``dpi`` [dots per inch], or ``"figure"`` for the figure's own.
+    ``dpi`` [dots per inch], or ``"figure"`` for the figure's own; ``rect`` (left, bottom,
+    right, top in figure fractions) keeps the axes inside it (e.g. room for a figure legend).
     """
-    fig.tight_layout()
+    fig.tight_layout(rect=rect)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi)

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import json
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -146,6 +146,25 @@ class Record:
     def duration(self) -> float:
         """Time span of the record [s]."""
         return float(self.time[-1] - self.time[0]) if len(self.time) else 0.0
+
+    def head(self, duration: float) -> "Record":
+        """The first ``duration`` seconds of a noise-free record (samples with
+        t <= t0 + duration), metadata unchanged.
+
+        A simulated record's head is the record a shorter simulation from the same start would
+        give (the plant is causal and deterministic). Noisy records are refused: their noise
+        level was set from the power of the whole record; cut first, then add noise.
+        """
+        if self.noise is not None:
+            raise ValueError("cut a noise-free record, then add noise (the SNR is measured over "
+                             "the record)")
+        if not 0.0 < duration <= self.duration + 0.5 / self.sample_rate:
+            raise ValueError(f"duration {duration} s is not within the record's "
+                             f"{self.duration:g} s")
+        n = int(round(duration * self.sample_rate)) + 1
+        cut = {c: getattr(self, c)[:n].copy() for c in ("time",) + MEASURED_CHANNELS
+               if getattr(self, c) is not None}
+        return replace(self, **cut)
 
     def parameter(self, name: str) -> StartValue:
         """A well/string parameter the estimator may use (bitDepth [m], omega_c [rad/s], J_TD, k_t ...).

@@ -1,0 +1,531 @@
+"""The main job: Tables II and III of the paper, the three estimators on the same noisy runs.
+
+``run_compare(config, out)`` (the CLI: ``python -m harness compare --case 1 --case 2 --runs N
+--out DIR``). What one run is, for a case and a noise seed s (DESIGN.md sections 3-5;
+definitions in :mod:`harness.cases`):
+
+1. The plant is simulated from rest for ``observer_duration`` (600 s) at 100 Hz, noise-free
+   (once per case and worker process: the plant is deterministic and the noise does not feed
+   back into it).
+2. Long record: that record with white noise at ``snr_db`` (10 dB) and seed s on tau_m,
+   omega_td and tau_surface, the noise power set from the whole record. The adaptive observer
+   estimates from it (tau_m and omega_td).
+3. Short record: the first ``short_duration`` (120 s) of the noise-free record (bit for bit the
+   record of a 120 s simulation from rest), with noise at the same SNR and the same seed s,
+   the noise power set from those 120 s. The noise is the same standard-normal draw as the
+   first 120 s of the long record's (same seed and channel), scaled by the short record's own
+   power. The RDF (tau_surface and omega_td) and the ML estimator (tau_m, the network for the
+   case depth) estimate from it.
+
+So each method sees the data of its own 75-run study (benchmarks/observer_accuracy.py,
+benchmarks/rdf_speed.py --accuracy, the ML study's case runs) and the three see the same noise.
+
+The runs are campaigns (:mod:`harness.campaign`), one per case in ``DIR/cases/<case>/``, run on
+one dask cluster: the estimates are made on the workers (a :class:`EstimateRun` processor) and
+each finished run is written at once as ``runs/<id>.json``; a re-run resumes; a run whose
+simulation fails goes to ``failed/<id>.json``; an estimator that fails on a run
+(``EstimationError``, an FMU error) is recorded in that run's document and the other
+estimators' results stand. ``DIR/compare.json`` aggregates them (:func:`aggregate`);
+``DIR/report.md`` and the figures are written by :mod:`harness.report`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import time
+from dataclasses import asdict, dataclass, field
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any, Callable, Iterable, Sequence
+
+import numpy as np
+
+from .campaign import CampaignSpec, RunSpec, iter_payloads, local_cluster, run_campaign
+from .cases import (CASES, METHODS, N_RUNS, OBSERVER_DURATION, PARAMETERS, SAMPLE_RATE,
+                    SHORT_DURATION, SNR_DB, case as get_case, paper)
+from .fmu import FmuError
+from .noise import NoiseSpec, empirical_snr_db
+from .record import PROJECT_VERSION, GroundTruth, Record, atomic_write_bytes, to_json
+
+FORMAT = "drillstring-compare/1"
+#: Seconds between the observer history samples kept per run (for the convergence figure).
+HISTORY_STEP = 1.0
+
+
+def default_ml_model() -> str:
+    """The shipped network for the case depth (estimators/ml/models/case_depth_2500m)."""
+    from estimators.ml.estimator import CASE_DEPTH_MODEL
+
+    return str(CASE_DEPTH_MODEL)
+
+
+@dataclass(frozen=True)
+class CompareConfig:
+    """What the comparison runs.
+
+    Attributes
+    ----------
+    cases : tuple of str
+        Case names (:data:`harness.cases.CASES`: "1", "2", "1-text").
+    runs : int
+        Noisy runs per case (noise seeds ``first_seed .. first_seed + runs - 1``).
+    first_seed : int
+        The first noise seed.
+    snr_db : float
+        SNR of the noise on every measured channel [dB].
+    observer_duration : float
+        Length of the simulated record, the observer's record [s].
+    short_duration : float
+        Length of the RDF's and the ML estimator's record, the first part of it [s].
+    sample_rate : float
+        [Hz].
+    methods : tuple of str
+        Estimators to run ("observer", "rdf", "ml").
+    ml_model : str or None
+        The ML estimator's network (None: :func:`default_ml_model`).
+    """
+
+    cases: tuple[str, ...] = tuple(CASES)
+    runs: int = N_RUNS
+    first_seed: int = 0
+    snr_db: float = SNR_DB
+    observer_duration: float = OBSERVER_DURATION
+    short_duration: float = SHORT_DURATION
+    sample_rate: float = SAMPLE_RATE
+    methods: tuple[str, ...] = METHODS
+    ml_model: str | None = None
+
+    def __post_init__(self) -> None:
+        for c in self.cases:
+            get_case(c)
+        if len(set(self.cases)) != len(self.cases) or not self.cases:
+            raise ValueError(f"cases must be distinct and not empty, got {self.cases}")
+        if self.runs < 1 or self.first_seed < 0:
+            raise ValueError("need runs >= 1 and first_seed >= 0")
+        bad = [m for m in self.methods if m not in METHODS]
+        if bad or not self.methods:
+            raise ValueError(f"methods must be among {METHODS}, got {self.methods}")
+        if not 0.0 < self.short_duration <= self.observer_duration:
+            raise ValueError("need 0 < short_duration <= observer_duration")
+
+    @property
+    def seeds(self) -> list[int]:
+        return list(range(self.first_seed, self.first_seed + self.runs))
+
+    def model(self) -> str:
+        return self.ml_model if self.ml_model is not None else default_ml_model()
+
+    def experiment(self) -> dict[str, Any]:
+        """Everything that determines a run's result, except which cases and how many seeds
+        (a folder can be resumed with more runs or cases, never with other settings)."""
+        return {"snr_db": self.snr_db, "observer_duration": self.observer_duration,
+                "short_duration": self.short_duration, "sample_rate": self.sample_rate,
+                "methods": sorted(self.methods), "ml_model": Path(self.model()).name}
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["cases"], d["methods"], d["ml_model"] = list(self.cases), list(self.methods), self.model()
+        return d
+
+
+def case_spec(case_name: str, cfg: CompareConfig) -> CampaignSpec:
+    """The campaign of one case: its start values, the seeds, the noise, the long record."""
+    c = get_case(case_name)
+    return CampaignSpec(
+        name=f"compare-{c.name}",
+        description=(f"Tables II/III case {c.label()}: {cfg.observer_duration:g} s from rest "
+                     f"(observer), its first {cfg.short_duration:g} s (RDF, ML), "
+                     f"{cfg.snr_db:g} dB on every channel"),
+        fixed=dict(c.start_values), seeds=cfg.seeds, noise=NoiseSpec(snr_db=cfg.snr_db),
+        stop_time=cfg.observer_duration, sample_rate=cfg.sample_rate, tau_surface=True,
+    )
+
+
+# ---- worker side -------------------------------------------------------------------------
+def _decimate(history: dict[str, np.ndarray], step: float) -> dict[str, list[float]]:
+    t = np.asarray(history["time"])
+    k = max(1, int(round(step / (t[1] - t[0])))) if t.size > 1 else 1
+    return {name: np.asarray(history[name])[::k].tolist()
+            for name in ("time", "mu_s_hat", "mu_k_hat")}
+
+
+def _diagnostics(method: str, d: dict[str, Any]) -> dict[str, Any]:
+    if method == "observer":
+        keep = ("mu_s_0", "mu_k_0", "mu_s_std_in_window", "mu_k_std_in_window",
+                "kinematic_share", "window_start")
+        out = {k: d[k] for k in keep if k in d}
+        out["history"] = _decimate(d["history"], HISTORY_STEP)
+        return out
+    if method == "rdf":
+        keep = ("samples_used", "residual_rms", "omega_c_hat", "omega_c_identified", "cutoffs")
+        return {k: d[k] for k in keep if k in d}
+    return {k: d[k] for k in ("features", "outside_training_range") if k in d}
+
+
+def estimate_one(method: str, record: Record, ml_model: str | None = None) -> dict[str, Any]:
+    """One estimator on one record, as a JSON-able document.
+
+    ``{"ok": True, "mu_s", "mu_k", "omega_c", "runtime" (the estimator's own timing [s]),
+    "wall" [s], "diagnostics"}``, or ``{"ok": False, "error", "error_type", "wall"}`` when the
+    estimator refuses the record (``EstimationError``) or its FMU fails (``FmuError``).
+    """
+    from estimators.base import EstimationError
+
+    t0 = time.perf_counter()
+    try:
+        if method == "observer":
+            from estimators.observer import estimate as observer_estimate
+
+            est = observer_estimate(record)
+        elif method == "rdf":
+            from estimators.rdf import estimate as rdf_estimate
+
+            est = rdf_estimate(record)
+        elif method == "ml":
+            from estimators.ml.estimator import estimate as ml_estimate
+
+            est = ml_estimate(record, ml_model)
+        else:
+            raise ValueError(f"unknown method {method!r}")
+    except (EstimationError, FmuError) as exc:
+        return {"ok": False, "error": str(exc), "error_type": type(exc).__name__,
+                "wall": time.perf_counter() - t0}
+    return {"ok": True, "mu_s": est.mu_s, "mu_k": est.mu_k, "omega_c": est.omega_c,
+            "runtime": est.runtime, "wall": time.perf_counter() - t0,
+            "diagnostics": _diagnostics(method, est.diagnostics)}
+
+
+def _noise_doc(clean: Record, noisy: Record) -> dict[str, Any]:
+    assert noisy.noise is not None
+    return {"sigma": noisy.noise["sigma"],
+            "empirical_snr_db": {c: empirical_snr_db(clean.channel(c), noisy.channel(c))
+                                 for c in noisy.noise["sigma"]}}
+
+
+@dataclass(frozen=True)
+class EstimateRun:
+    """The worker-side work of one comparison run (a :class:`harness.campaign.RunProcessor`):
+    the long and the short noisy records of the module docstring, each method on its record."""
+
+    case: str
+    short_duration: float
+    methods: tuple[str, ...]
+    ml_model: str
+
+    def records(self, run: RunSpec, record: Record) -> tuple[Record, Record]:
+        """(long noisy record, short noisy record) of ``run`` from its noise-free record."""
+        if run.noise is None or run.seed is None:
+            raise ValueError("a comparison run needs noise and a seed")
+        return (run.noise.apply(record, run.seed),
+                run.noise.apply(record.head(self.short_duration), run.seed))
+
+    def __call__(self, run: RunSpec, record: Record, truth: GroundTruth) -> dict[str, Any]:
+        long_rec, short_rec = self.records(run, record)
+        inputs = {"observer": long_rec, "rdf": short_rec, "ml": short_rec}
+        return {
+            "case": self.case, "seed": run.seed, "run_id": run.id,
+            "true": {k: record.true_friction[k] for k in ("mu_s", "mu_k", "omega_c")}
+            if record.true_friction else None,
+            "records": {"long": {"duration": long_rec.duration,
+                                 **_noise_doc(record, long_rec)},
+                        "short": {"duration": short_rec.duration,
+                                  **_noise_doc(record.head(self.short_duration), short_rec)}},
+            "input": {m: ("long" if inputs[m] is long_rec else "short") for m in self.methods},
+            "estimates": {m: estimate_one(m, inputs[m], self.ml_model) for m in self.methods},
+            "fmu_guid": record.fmu_guid, "worker_pid": os.getpid(),
+        }
+
+
+# ---- aggregation -------------------------------------------------------------------------
+@dataclass
+class ParamStats:
+    """One cell of Table II/III: the estimates of one parameter by one method on one case."""
+
+    n: int
+    true: float
+    mean: float | None
+    std: float | None
+    bias: float | None
+    rmse: float | None
+    min: float | None
+    max: float | None
+    paper_mean: float | None = None
+    paper_std: float | None = None
+    paper_bias: float | None = None
+    better_bias: bool | None = None
+    better_std: bool | None = None
+
+    @classmethod
+    def of(cls, values: Sequence[float], true: float,
+           paper_cell: tuple[float, float] | None) -> "ParamStats":
+        x = np.asarray(values, dtype=float)
+        n = int(x.size)
+        st = cls(n=n, true=true, mean=None, std=None, bias=None, rmse=None, min=None, max=None)
+        if n:
+            st.mean = float(x.mean())
+            st.std = float(x.std(ddof=1)) if n > 1 else None
+            st.bias = st.mean - true
+            st.rmse = float(np.sqrt(np.mean((x - true) ** 2)))
+            st.min, st.max = float(x.min()), float(x.max())
+        if paper_cell is not None:
+            st.paper_mean, st.paper_std = paper_cell
+            st.paper_bias = paper_cell[0] - true
+            if st.bias is not None:
+                st.better_bias = abs(st.bias) < abs(st.paper_bias)
+            if st.std is not None:
+                st.better_std = st.std < st.paper_std
+        return st
+
+
+@dataclass
+class MethodStats:
+    """One method on one case: its parameters' cells, failures, runtime per estimate."""
+
+    method: str
+    n_ok: int
+    n_failed: int
+    params: dict[str, ParamStats]
+    runtime_mean: float | None
+    runtime_median: float | None
+    runtime_max: float | None
+    errors: list[dict[str, Any]] = field(default_factory=list)
+    omega_c_identified: int | None = None
+
+
+@dataclass
+class CaseStats:
+    """One case: its truth, the runs found and the methods' statistics."""
+
+    case: str
+    true: dict[str, float]
+    n_runs: int
+    n_done: int
+    n_failed_runs: int
+    methods: dict[str, MethodStats]
+    failed_runs: list[dict[str, Any]] = field(default_factory=list)
+    snr_db_empirical: dict[str, dict[str, float]] = field(default_factory=dict)
+
+
+def aggregate_case(case_name: str, docs: Iterable[dict[str, Any]], methods: Sequence[str],
+                   n_runs: int, failed_runs: Sequence[dict[str, Any]] = ()) -> CaseStats:
+    """The statistics of one case from its run documents (those of :class:`EstimateRun`)."""
+    c = get_case(case_name)
+    docs = list(docs)
+    out: dict[str, MethodStats] = {}
+    for m in methods:
+        ests = [d["estimates"][m] for d in docs if m in d["estimates"]]
+        ok = [e for e in ests if e["ok"]]
+        errors = [{"seed": d["seed"], "error_type": d["estimates"][m]["error_type"],
+                   "error": d["estimates"][m]["error"]}
+                  for d in docs if m in d["estimates"] and not d["estimates"][m]["ok"]]
+        params: dict[str, ParamStats] = {}
+        for p in PARAMETERS:
+            vals = [e[p] for e in ok if e[p] is not None]
+            if vals or paper(case_name, m, p) is not None:
+                params[p] = ParamStats.of(vals, c.true[p], paper(case_name, m, p))
+        rt = np.array([e["runtime"] for e in ok], dtype=float)
+        out[m] = MethodStats(
+            method=m, n_ok=len(ok), n_failed=len(errors), params=params,
+            runtime_mean=float(rt.mean()) if rt.size else None,
+            runtime_median=float(np.median(rt)) if rt.size else None,
+            runtime_max=float(rt.max()) if rt.size else None, errors=errors,
+            omega_c_identified=sum(1 for e in ok if e["omega_c"] is not None)
+            if m == "rdf" else None,
+        )
+    snr: dict[str, dict[str, float]] = {}
+    for which in ("long", "short"):
+        vals: dict[str, list[float]] = {}
+        for d in docs:
+            for ch, v in d["records"][which]["empirical_snr_db"].items():
+                vals.setdefault(ch, []).append(v)
+        snr[which] = {ch: float(np.mean(v)) for ch, v in vals.items()}
+    return CaseStats(case=case_name, true=c.true, n_runs=n_runs, n_done=len(docs),
+                     n_failed_runs=len(failed_runs), methods=out,
+                     failed_runs=list(failed_runs), snr_db_empirical=snr)
+
+
+def case_documents(case_dir: Path, spec: CampaignSpec) -> tuple[list[dict[str, Any]],
+                                                                 list[dict[str, Any]]]:
+    """(run documents, failure documents) of this spec's runs in a case folder."""
+    ids = {r.id for r in spec.runs()}
+    docs = [d for d in iter_payloads(case_dir) if d["run_id"] in ids]
+    fails = []
+    for p in sorted((case_dir / "failed").glob("*.json")):
+        if p.stem in ids and not (case_dir / "runs" / f"{p.stem}.json").exists():
+            f = json.loads(p.read_text())
+            fails.append({"id": p.stem, "seed": f.get("seed"), "error": f.get("error")})
+    return docs, fails
+
+
+# ---- the job -----------------------------------------------------------------------------
+class ExperimentMismatch(RuntimeError):
+    """The output folder holds a comparison made with other settings."""
+
+
+@dataclass
+class CompareResult:
+    """What :func:`run_compare` returns: the aggregated document and where it went."""
+
+    doc: dict[str, Any]
+    out: Path
+    report: Path | None
+    figures: list[Path]
+
+    @property
+    def cases(self) -> dict[str, Any]:
+        return self.doc["cases"]
+
+
+def _check_experiment(out: Path, cfg: CompareConfig, force: bool) -> None:
+    path = out / "experiment.json"
+    new = cfg.experiment()
+    if path.exists() and not force:
+        old = json.loads(path.read_text())
+        if old != json.loads(to_json(new)):
+            raise ExperimentMismatch(
+                f"{out} holds a comparison with other settings ({old}); use another --out "
+                f"folder, or --force to continue there")
+    out.mkdir(parents=True, exist_ok=True)
+    text = to_json(new, indent=2, sort_keys=True) + "\n"
+    atomic_write_bytes(path, lambda f: f.write(text.encode()))
+
+
+def _load() -> list[float] | None:
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except OSError:
+        return None
+
+
+def run_compare(
+    cfg: CompareConfig,
+    out_dir: str | os.PathLike,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: bool = True,
+    retry_failed: bool = False,
+    force: bool = False,
+    figures: bool = True,
+    command: str | None = None,
+    say: Callable[[str], None] | None = None,
+) -> CompareResult:
+    """Run (or resume) the comparison into ``out_dir``; aggregate; write the report.
+
+    Parameters
+    ----------
+    cfg : CompareConfig
+        Cases, runs, noise, record lengths, methods.
+    out_dir : path
+        ``DIR/cases/<case>/`` (one campaign folder per case), ``DIR/experiment.json``,
+        ``DIR/compare.json``, ``DIR/report.md``, ``DIR/figures/*.png``.
+    workers : int, optional
+        dask worker processes of the local cluster (default one per core); 0: serial.
+    scheduler : str, optional
+        Address of an existing dask scheduler instead.
+    progress : bool
+        A tqdm bar per case.
+    retry_failed, force
+        As for campaigns: re-run recorded failures; continue in a folder made with other
+        settings.
+    figures : bool
+        Write the report's figures (and the report).
+    command : str, optional
+        The command line, recorded in compare.json and the report.
+    """
+    out = Path(out_dir)
+    _check_experiment(out, cfg, force)
+    say = say or (lambda s: None)
+    t0 = time.perf_counter()
+    load0 = _load()
+    model = cfg.model()
+    specs = {c: case_spec(c, cfg) for c in cfg.cases}
+    summaries = {}
+    client = cluster = None
+    serial = workers == 0
+    try:
+        if not serial:
+            from distributed import Client
+
+            if scheduler:
+                client = Client(scheduler)
+            else:
+                cluster = local_cluster(workers)
+                client = Client(cluster)
+        for c, spec in specs.items():
+            proc = EstimateRun(case=c, short_duration=cfg.short_duration,
+                               methods=tuple(cfg.methods), ml_model=model)
+            # runs are matched by id (content); this folder's settings were checked above
+            summaries[c] = run_campaign(
+                spec, out / "cases" / c, client=client, serial=serial, progress=progress,
+                retry_failed=retry_failed, force=True, process=proc, seeds_per_batch=1,
+                batch_size=1)
+            s = summaries[c]
+            say(f"case {c}: {s.n_done} of {s.n_runs} runs done ({s.session_ok} now, "
+                f"{s.skipped} already there), {s.n_failed} failed, {s.elapsed:.0f} s")
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    run_wall = time.perf_counter() - t0
+
+    cases: dict[str, Any] = {}
+    run_docs: dict[str, list[dict[str, Any]]] = {}
+    for c, spec in specs.items():
+        run_docs[c], fails = case_documents(out / "cases" / c, spec)
+        cases[c] = asdict(aggregate_case(c, run_docs[c], cfg.methods, len(spec.runs()), fails))
+    n_workers = max((s.workers for s in summaries.values()), default=0)
+    doc: dict[str, Any] = {
+        "format": FORMAT,
+        "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "command": command,
+        "config": cfg.to_dict(),
+        "experiment": cfg.experiment(),
+        "cases": cases,
+        "campaigns": {c: {"elapsed_s": s.elapsed, "session_ok": s.session_ok,
+                          "skipped": s.skipped, "fmu_guid": s.fmu_guid}
+                      for c, s in summaries.items()},
+        "wall_s": run_wall,
+        "workers": n_workers,
+        "machine": {"cpus": os.cpu_count(), "load_avg_start": load0, "load_avg_end": _load(),
+                    "platform": platform.platform()},
+        "version": PROJECT_VERSION,
+    }
+    figs: list[Path] = []
+    report_path = None
+    if figures:
+        from .report import write_report
+
+        report_path, figs = write_report(doc, run_docs, out, say=say)
+        doc["figures"] = [str(p.relative_to(out)) for p in figs]
+    doc["total_wall_s"] = time.perf_counter() - t0
+    text = to_json(doc, indent=1, allow_nan=True) + "\n"
+    atomic_write_bytes(out / "compare.json", lambda f: f.write(text.encode()))
+    return CompareResult(doc=doc, out=out, report=report_path, figures=figs)
+
+
+def load_compare(path: str | os.PathLike) -> dict[str, Any]:
+    """Read a compare.json (a folder or the file)."""
+    p = Path(path)
+    if p.is_dir():
+        p = p / "compare.json"
+    doc = json.loads(p.read_text())
+    if doc.get("format") != FORMAT:
+        raise ValueError(f"{p} is not a {FORMAT} document")
+    return doc
+
+
+def cell(doc: dict[str, Any], case_name: str, method: str, param: str) -> dict[str, Any] | None:
+    """A cell of compare.json: ``doc["cases"][case]["methods"][method]["params"][param]``."""
+    try:
+        return doc["cases"][case_name]["methods"][method]["params"][param]
+    except KeyError:
+        return None
+
+
+__all__ = ["CaseStats", "CompareConfig", "CompareResult", "EstimateRun", "ExperimentMismatch",
+           "MethodStats", "ParamStats", "aggregate_case", "case_documents", "case_spec", "cell",
+           "estimate_one", "load_compare", "run_compare"]
