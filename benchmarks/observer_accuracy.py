@@ -22,15 +22,10 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-CASES = {
-    "1": {"mu_s": 0.34, "mu_k": 0.187},
-    "2": {"mu_s": 0.45, "mu_k": 0.28},
-    "1-text": {"mu_s": 0.42, "mu_k": 0.29},
-}
-PAPER = {  # Tables II and III, adaptive observer: mean (std)
-    "1": {"mu_s": (0.358, 0.02), "mu_k": (0.192, 0.01)},
-    "2": {"mu_s": (0.50, 0.015), "mu_k": (0.289, 0.01)},
-}
+from harness import cases as _cases
+
+CASES = {name: c.start_values for name, c in _cases.CASES.items()}
+PAPER = {name: table["observer"] for name, table in _cases.PAPER.items()}  # mean (std)
 
 _REC = None
 
@@ -97,9 +92,9 @@ def table(results: list[dict]) -> str:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--cases", nargs="+", default=["1", "2"], choices=sorted(CASES))
-    p.add_argument("--runs", type=int, default=75)
-    p.add_argument("--snr", type=float, default=10.0)
-    p.add_argument("--duration", type=float, default=600.0)
+    p.add_argument("--runs", type=int, default=_cases.N_RUNS)
+    p.add_argument("--snr", type=float, default=_cases.SNR_DB)
+    p.add_argument("--duration", type=float, default=_cases.OBSERVER_DURATION)
     p.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
     p.add_argument("--json", default=None, help="write every run to this file")
     args = p.parse_args()

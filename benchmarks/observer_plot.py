@@ -20,8 +20,9 @@ import numpy as np  # noqa: E402
 
 import harness  # noqa: E402
 from estimators import observer  # noqa: E402
+from harness import cases as _cases  # noqa: E402
 
-CASES = {"1": {"mu_s": 0.34, "mu_k": 0.187}, "2": {"mu_s": 0.45, "mu_k": 0.28}}
+CASES = {name: c.start_values for name, c in _cases.CASES.items()}
 RPM = 30.0 / np.pi
 
 

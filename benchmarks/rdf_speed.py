@@ -32,13 +32,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 import numpy as np  # noqa: E402
 
 from estimators.rdf import RdfConfig, estimate  # noqa: E402
+from harness import cases as _cases  # noqa: E402
 from harness.noise import add_noise  # noqa: E402
 from harness.simulation import simulate  # noqa: E402
 
 RPM = 2 * math.pi / 60
-CASES = {"1": {"mu_s": 0.34, "mu_k": 0.187}, "2": {"mu_s": 0.45, "mu_k": 0.28},
-         "1-text": {"mu_s": 0.42, "mu_k": 0.29}}
-PAPER_RDF = {"1": "0.1892 (0.03)", "2": "0.287 (0.03)", "1-text": "n/a"}
+CASES = {name: c.start_values for name, c in _cases.CASES.items()}
+PAPER_RDF = {name: "n/a" if _cases.paper(name, "rdf", "mu_k") is None
+             else "%g (%g)" % _cases.paper(name, "rdf", "mu_k") for name in CASES}
 
 
 def pin_one_core() -> str:
@@ -79,10 +80,10 @@ def accuracy(n: int, torque: str) -> None:
           "mean time [s] |")
     print("|---|---|---|---|---|---|---|")
     for case, start in CASES.items():
-        rec = simulate(start, stop_time=120.0, sample_rate=100.0)
+        rec = simulate(start, stop_time=_cases.SHORT_DURATION, sample_rate=_cases.SAMPLE_RATE)
         mus, ident, times = [], 0, []
         for seed in range(n):
-            est = estimate(add_noise(rec, 10.0, seed), cfg)
+            est = estimate(add_noise(rec, _cases.SNR_DB, seed), cfg)
             mus.append(est.mu_k)
             ident += est.omega_c is not None
             times.append(est.runtime)

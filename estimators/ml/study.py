@@ -27,6 +27,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from harness import cases as _cases
 from harness.campaign import CampaignSpec, iter_records, run_campaign
 from harness.plots import save_figure
 from harness.record import to_json
@@ -38,13 +39,12 @@ from .model_io import MODELS_DIR, load_model, save_model
 from .network import PEAKS_ONLY_INPUTS, Metrics, TrainConfig, TrainedNetwork, fit, metrics
 from .training import DEFAULT_CANDIDATES, train_model
 
-#: Test cases of Tables II/III: name -> (mu_s, mu_k) (DESIGN.md section 5).
-CASES: dict[str, tuple[float, float]] = {"1": (0.34, 0.187), "2": (0.45, 0.28),
-                                         "1-text": (0.42, 0.29)}
-CASE_DEPTH = 2500.0
-N_CASE_RUNS = 75
+#: Test cases of Tables II/III: name -> (mu_s, mu_k) (harness.cases, DESIGN.md section 5).
+CASES: dict[str, tuple[float, float]] = {n: (c.mu_s, c.mu_k) for n, c in _cases.CASES.items()}
+CASE_DEPTH = _cases.CASE_DEPTH
+N_CASE_RUNS = _cases.N_RUNS
 #: The paper's ML rows (mean (std)) for the report.
-PAPER_ML = {"1": ((0.332, 0.023), (0.19, 0.01)), "2": ((0.463, 0.03), (0.285, 0.02))}
+PAPER_ML = {n: (t["ml"]["mu_s"], t["ml"]["mu_k"]) for n, t in _cases.PAPER.items()}
 DS1_DEPTH = PAPER_DATASETS["ds1"].depth
 
 
@@ -125,8 +125,9 @@ def case_campaign(name: str, mu_s: float, mu_k: float, n_runs: int) -> CampaignS
                        f"{n_runs} noise seeds at 10 dB (tau_m, omega_td)",
         "fixed": {"mu_s": mu_s, "mu_k": mu_k, "omega_c": OMEGA_C, "bitDepth": CASE_DEPTH},
         "seeds": n_runs,
-        "noise": {"snr_db": 10.0, "channels": ["tau_m", "omega_td"]},
-        "stop_time": 120.0, "sample_rate": 100.0, "tau_surface": False,
+        "noise": {"snr_db": _cases.SNR_DB, "channels": ["tau_m", "omega_td"]},
+        "stop_time": _cases.SHORT_DURATION, "sample_rate": _cases.SAMPLE_RATE,
+        "tau_surface": False,
     })
 
 
