@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import shlex
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -270,8 +271,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 0:
         print("error: --workers must be >= 0", file=sys.stderr)
         return 1
-    command = "python -m harness compare " + " ".join(sys.argv[2:]) if args.command_line is None \
-        else args.command_line
+    command = shlex.join(["python", "-m", "harness", *sys.argv[1:]]) \
+        if sys.argv[1:2] == ["compare"] else None
     try:
         res = run_compare(cfg, args.out, workers=args.workers, scheduler=args.scheduler,
                           progress=not args.no_progress, retry_failed=args.retry_failed,
@@ -432,7 +433,6 @@ def build_parser() -> argparse.ArgumentParser:
                    help="continue in DIR although it was made with other settings")
     k.add_argument("--no-report", action="store_true", help="compare.json only: no report, no figures")
     k.add_argument("--no-progress", action="store_true", help="no progress bars")
-    k.add_argument("--command-line", default=None, help=argparse.SUPPRESS)
     k.set_defaults(func=cmd_compare)
     e = sub.add_parser(
         "estimate",

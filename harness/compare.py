@@ -214,15 +214,16 @@ class EstimateRun:
     methods: tuple[str, ...]
     ml_model: str
 
-    def records(self, run: RunSpec, record: Record) -> tuple[Record, Record]:
-        """(long noisy record, short noisy record) of ``run`` from its noise-free record."""
+    def records(self, run: RunSpec, record: Record) -> tuple[Record, Record, Record]:
+        """(long noisy, short noise-free, short noisy) records of ``run`` from its noise-free
+        record."""
         if run.noise is None or run.seed is None:
             raise ValueError("a comparison run needs noise and a seed")
-        return (run.noise.apply(record, run.seed),
-                run.noise.apply(record.head(self.short_duration), run.seed))
+        short = record.head(self.short_duration)
+        return run.noise.apply(record, run.seed), short, run.noise.apply(short, run.seed)
 
     def __call__(self, run: RunSpec, record: Record, truth: GroundTruth) -> dict[str, Any]:
-        long_rec, short_rec = self.records(run, record)
+        long_rec, short_clean, short_rec = self.records(run, record)
         inputs = {"observer": long_rec, "rdf": short_rec, "ml": short_rec}
         return {
             "case": self.case, "seed": run.seed, "run_id": run.id,
@@ -231,7 +232,7 @@ class EstimateRun:
             "records": {"long": {"duration": long_rec.duration,
                                  **_noise_doc(record, long_rec)},
                         "short": {"duration": short_rec.duration,
-                                  **_noise_doc(record.head(self.short_duration), short_rec)}},
+                                  **_noise_doc(short_clean, short_rec)}},
             "input": {m: ("long" if inputs[m] is long_rec else "short") for m in self.methods},
             "estimates": {m: estimate_one(m, inputs[m], self.ml_model) for m in self.methods},
             "fmu_guid": record.fmu_guid, "worker_pid": os.getpid(),

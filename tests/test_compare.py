@@ -217,6 +217,21 @@ def test_case_spec_shares_the_definitions():
         [r.id for r in case_spec("2", CompareConfig(runs=75)).runs()][:2]
 
 
+def test_cli_compare_prints_the_table_and_refuses_other_settings(tmp_path, capsys):
+    from harness.cli import main as cli
+
+    out = tmp_path / "c"
+    args = ["compare", "--case", "1", "--runs", "1", "--method", "rdf", "--method", "ml",
+            "--observer-duration", "120", "--workers", "0", "--no-progress", "--out", str(out)]
+    assert cli(args) == 0
+    text = capsys.readouterr().out
+    assert "| 1 (0.34 / 0.187) | recursive dynamics (n=1) |" in text and "0.1892 (0.03)" in text
+    assert (out / "report.md").exists() and (out / "compare.json").exists()
+    assert "adaptive observer" not in (out / "report.md").read_text().split("## Summary")[1]
+    assert cli(args[:-2] + ["--snr", "20", "--out", str(out)]) == 1
+    assert "other settings" in capsys.readouterr().err
+
+
 def main(argv: list[str]) -> int:
     """Print a new MEASURED table: from DIR's runs of the CI seeds, or a fresh reduced run."""
     if argv:
