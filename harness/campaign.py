@@ -530,6 +530,7 @@ class Campaign:
     def pending(self) -> list[RunSpec]:
         """Runs with neither a result nor a recorded failure."""
         have = {p.stem for p in (self.out_dir / "runs").glob("*.npz")}
+        have |= {p.stem for p in (self.out_dir / "runs").glob("*.json")}  # processed runs
         have |= {p.stem for p in (self.out_dir / "failed").glob("*.json")}
         return [r for r in self.spec.runs() if r.id not in have]
 
