@@ -171,7 +171,8 @@ double ds_observer_time(const DsObserver *o) { return (double)o->steps * o->dt; 
 
 /* One step of one copy: the top drive (8) with its injection, the string (9)-(10) with its
  * boundary injections, the filters. */
-static void copy_step(const DsObserver *o, DsObsCopy *c, double tau_m, double omega_meas)
+static void copy_step(const DsObserver *o, DsObsCopy *c, double tau_m, double omega_meas,
+                      int track_band)
 {
     const DsObserverGains *g = &o->g;
     const double dt = o->dt;
@@ -187,13 +188,18 @@ static void copy_step(const DsObserver *o, DsObsCopy *c, double tau_m, double om
 
     const double top = -g->P0 * e + g->kappa * (c->nu_filt / o->Z - c->e_filt);
     const DsInjection inj = {-dt * g->p_alpha * e, -dt * g->p_beta * e, top, -g->P1 * e};
-    DsStepStats st;
     const long n_new = ds_string_steps_taken(c->s) + 1;
-    ds_string_step_stats(c->s, c->omega_hat, &inj, &st);
+    if (track_band) {
+        DsStepStats st;
+        ds_string_step_stats(c->s, c->omega_hat, &inj, &st);
+        c->min_abs = st.min_abs_omega < c->min_abs_prev ? st.min_abs_omega : c->min_abs_prev;
+        c->min_abs_prev = st.min_abs_omega;
+    } else {
+        /* the twins only need their fit: the plant's vectorised step, same arithmetic */
+        ds_string_step(c->s, c->omega_hat, &inj);
+    }
     if ((n_new & 1) == 0) /* the top node was updated: Z_1*(omega_hat - beta_hat(t,0)) */
         c->tau_hat = o->Z * (c->omega_hat - ds_string_beta_top(c->s));
-    c->min_abs = st.min_abs_omega < c->min_abs_prev ? st.min_abs_omega : c->min_abs_prev;
-    c->min_abs_prev = st.min_abs_omega;
 }
 
 void ds_observer_step(DsObserver *o, double tau_m_meas, double omega_td_meas)
@@ -202,10 +208,10 @@ void ds_observer_step(DsObserver *o, double tau_m_meas, double omega_td_meas)
     const double dt = o->dt;
     const int twins = g->l_s > 0.0;
 
-    copy_step(o, &o->ob, tau_m_meas, omega_td_meas);
+    copy_step(o, &o->ob, tau_m_meas, omega_td_meas, 1);
     if (twins) {
-        copy_step(o, &o->tw_hi, tau_m_meas, omega_td_meas);
-        copy_step(o, &o->tw_lo, tau_m_meas, omega_td_meas);
+        copy_step(o, &o->tw_hi, tau_m_meas, omega_td_meas, 0);
+        copy_step(o, &o->tw_lo, tau_m_meas, omega_td_meas, 0);
     }
     o->steps++;
     const double t = (double)o->steps * dt;
