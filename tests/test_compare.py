@@ -42,10 +42,10 @@ CI_CONFIG = CompareConfig(runs=CI_RUNS)
 #: Measured (bias, std) of the reduced comparison, per (case, method, parameter).
 #: Provenance: 2026-12-12, `.venv/bin/python tests/test_compare.py out/compare-full`, i.e.
 #: seeds 0..5 of the full 75-run job of the README (`benchmarks/compare_speed.py`), whose run
-#: files are those of the reduced run; observer of main at 387ba8c (its start-up stage has
-#: weight 0 at 10 dB, so its 10 dB figures are those of 5346aa1). The observer is being
-#: improved (issue #4): re-measure its rows after merging that work. For reference, the 75-run
-#: figures are in the README ("Comparison with the paper").
+#: files are those of the reduced run; observer of main at 387ba8c. The observer's start-up
+#: stage (issue #4) has weight 0 at 10 dB, so its 10 dB figures are those of 5346aa1; its twins'
+#: vectorised step (after 3631de7) changed no digit (full run of 11:10 UTC, same table). For
+#: reference, the 75-run figures are in the README ("Comparison with the paper").
 MEASURED: dict[tuple[str, str, str], tuple[float, float]] = {
     ('1', 'observer', 'mu_s'): (-0.00655, 0.01429),
     ('1', 'observer', 'mu_k'): (-0.00203, 0.00056),
