@@ -35,7 +35,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from harness.fmu import StartValue
+from harness.fmu import FmuError, StartValue
 
 from .rdf.signals import white_noise_sigma
 
@@ -228,7 +228,12 @@ def startup_fit(tau_m: np.ndarray, omega_td: np.ndarray, sample_rate: float,
     cost = np.empty(grid.size)
     for j, mu_s in enumerate(grid):
         fixed["mu_s_0"] = float(mu_s)
-        e = run_error(head_tau, head_omega, fixed)
+        try:
+            e = run_error(head_tau, head_omega, fixed)
+        except (FmuError, ValueError) as exc:
+            # the refinement must not cost the estimate: the law's mu_s stands
+            return StartupFit(0.0, snr, True, reason=f"the scan failed at mu_s = {mu_s:.4f}: "
+                              f"{exc}", runtime=_time.perf_counter() - t0)
         cost[j] = float(np.mean(np.square(e[1:])))
     mu_s = best_plateau(grid, cost, cfg.plateau)
     fit_weight, ratio = fit_factor(cost, sigma_w**2, cfg)

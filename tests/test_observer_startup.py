@@ -99,3 +99,17 @@ def test_fit_factor_compares_the_best_copy_excess_with_the_contrast():
     assert r == pytest.approx(0.3) and f == pytest.approx(0.5)
     assert fit_factor(cost, 0.0, cfg)[0] == 0.0              # excess 1.0 x contrast
     assert fit_factor(np.full(5, 0.1), 0.0, cfg)[0] == 0.0   # no contrast: nothing learnt
+
+
+def test_a_failing_copy_leaves_the_law_estimate():
+    """An FMU error in one copy ends the scan with weight 0 and says why; nothing is raised."""
+    from harness.fmu import FmuError
+
+    tau, omega = _signals()
+
+    def run_error(t, w, sv):
+        raise FmuError("fmi2DoStep", ["mu_s_0 = 9 is above muMax"])
+
+    fit = startup_fit(tau, omega, FS, {}, OMEGA_C, 0.44, 0.28, run_error)
+    assert fit.weight == 0.0 and fit.mu_s is None
+    assert "the scan failed" in fit.reason and "muMax" in fit.reason
