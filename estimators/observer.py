@@ -4,7 +4,9 @@
 ``fmi2DoStep`` per sample with the sample's measured motor torque and top-drive speed held over
 it) and takes the estimate of Algorithm 1, "the limit of the adaptation", as **the mean of
 mu_s_hat and mu_k_hat over the final ``final_fraction`` of the record** (default: its second
-half). :func:`estimate_online` runs the same FMU in the harness's co-simulation master beside
+half), with mu_s then refined on clean records that start at rest by the start-up stage
+(:mod:`estimators.observer_startup`: fixed-friction copies fitted to the first breakaway,
+weighted by the record's SNR and the fit's quality; off at 10 dB). :func:`estimate_online` runs the same FMU in the harness's co-simulation master beside
 the plant FMU (plant -> noise -> observer); on the same noisy data both modes give the same
 numbers, sample for sample.
 
@@ -265,7 +267,9 @@ def estimate(record: Record, config: ObserverConfig | None = None) -> FrictionEs
         (time [s] and every sample of mu_s_hat, mu_k_hat, omega_bit_hat [rad/s],
         tau_surface_hat [N*m], omega_td_hat [rad/s], e [rad/s], gate), ``mu_s_0``/``mu_k_0``,
         the averaging window (``window_start``, ``window_end`` [s]), the spread of the estimates
-        inside it, the final values, ``kinematic_share`` (time share of law 13),
+        inside it, the final values, ``mu_s_law`` (the limit of law 12 alone), ``startup``
+        (the :class:`~estimators.observer_startup.StartupFit`: weight, SNR, grid, costs,
+        reason), ``kinematic_share`` (time share of law 13),
         ``start_values`` (what the FMU was given) and ``mode`` ("offline").
     """
     cfg = config or ObserverConfig()
