@@ -1,5 +1,23 @@
 """Friction-factor estimators; each offers ``estimate(record) -> FrictionEstimate``."""
 
+from __future__ import annotations
+
+from typing import Callable
+
 from .base import EstimationError, FrictionEstimate
 
-__all__ = ["EstimationError", "FrictionEstimate"]
+__all__ = ["EstimationError", "FrictionEstimate", "get_estimator"]
+
+
+def get_estimator(method: str) -> Callable[..., FrictionEstimate]:
+    """The ``estimate`` function of ``method`` ("observer", "rdf" or "ml"), imported on first
+    use (the methods pull in the FMU runner, CasADi or torch)."""
+    if method == "observer":
+        from .observer import estimate
+    elif method == "rdf":
+        from .rdf import estimate
+    elif method == "ml":
+        from .ml.estimator import estimate
+    else:
+        raise ValueError(f"unknown method {method!r}: observer, rdf or ml")
+    return estimate

@@ -223,16 +223,11 @@ def cmd_rdf(args: argparse.Namespace) -> int:
 def cmd_estimate(args: argparse.Namespace) -> int:
     import json
 
-    from estimators.base import EstimationError
+    from estimators import EstimationError, get_estimator
 
     from .record import load_record
 
-    if args.method == "observer":
-        from estimators.observer import estimate
-    elif args.method == "rdf":
-        from estimators.rdf import estimate
-    else:
-        from estimators.ml import estimate
+    estimate = get_estimator(args.method)
     rec = load_record(args.record)
     try:
         est = estimate(rec)

@@ -171,24 +171,12 @@ def estimate_one(method: str, record: Record, ml_model: str | None = None) -> di
     "wall" [s], "diagnostics"}``, or ``{"ok": False, "error", "error_type", "wall"}`` when the
     estimator refuses the record (``EstimationError``) or its FMU fails (``FmuError``).
     """
-    from estimators.base import EstimationError
+    from estimators import EstimationError, get_estimator
 
+    estimate = get_estimator(method)
     t0 = time.perf_counter()
     try:
-        if method == "observer":
-            from estimators.observer import estimate as observer_estimate
-
-            est = observer_estimate(record)
-        elif method == "rdf":
-            from estimators.rdf import estimate as rdf_estimate
-
-            est = rdf_estimate(record)
-        elif method == "ml":
-            from estimators.ml.estimator import estimate as ml_estimate
-
-            est = ml_estimate(record, ml_model)
-        else:
-            raise ValueError(f"unknown method {method!r}")
+        est = estimate(record, ml_model) if method == "ml" else estimate(record)
     except (EstimationError, FmuError) as exc:
         return {"ok": False, "error": str(exc), "error_type": type(exc).__name__,
                 "wall": time.perf_counter() - t0}
