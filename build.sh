@@ -14,8 +14,27 @@ VENV=$ROOT/.venv
 PY=$VENV/bin/python
 MODELS=(DrillString FrictionObserver)
 
+# Disk needed to install .venv: torch pulls about 3 GB of CUDA wheels from PyPI even for the
+# CPU, and pip unpacks them beside the installed copy (measured peak 9.3 GB, the .venv then
+# 6.1 GB). FREE_SPACE_EXTRA_GB adds what runs beside (.ci/run: fmi-sim's cargo build).
+VENV_FREE_GB=10
+
+# Fail before pip starts, naming the figures, rather than with its ENOSPC half-way through.
+require_free_space() {
+    local need_gb=$1 dir free_kb
+    for dir in "$ROOT" "${TMPDIR:-/tmp}"; do
+        free_kb=$(df -Pk "$dir" | awk 'NR == 2 {print $4}')
+        if [ "$free_kb" -lt $((need_gb * 1024 * 1024)) ]; then
+            echo "build.sh: installing .venv needs ${need_gb} GB free in $dir;" \
+                "$((free_kb / 1024)) MB are free (df -h $dir). Free some space and re-run." >&2
+            exit 1
+        fi
+    done
+}
+
 setup_venv() {
     if [ ! -x "$PY" ]; then
+        require_free_space $((VENV_FREE_GB + ${FREE_SPACE_EXTRA_GB:-0}))
         echo "== creating .venv"
         python3 -m venv "$VENV"
     fi

@@ -18,8 +18,9 @@ import pytest
 import harness
 from estimators import FrictionEstimate
 from estimators.observer import ObserverConfig, estimate, estimate_online, start_values
+from harness.cases import case as paper_case
 
-CASE = {1: {"mu_s": 0.34, "mu_k": 0.187}, 2: {"mu_s": 0.45, "mu_k": 0.28}}
+CASE = {c: paper_case(str(c)).start_values for c in (1, 2)}
 DURATION = 600.0
 RPM = 30.0 / np.pi
 
@@ -41,8 +42,9 @@ def test_true_friction_bit_speed_tracking(clean):
     (measured on 120 s: 9.0 rpm noise-free; 12-22 rpm at 10 dB on both inputs, seeds 0-4, 16.3 rpm
     for seed 0; the bit speed itself has an RMS of 86 rpm)."""
     rec, truth = clean[1]
-    cfg = ObserverConfig(gains={"l_s": 0.0, "l_k": 0.0}, mu_s_0=0.34, mu_k_0=0.187)
-    short = _head(rec, 120.0)
+    cfg = ObserverConfig(gains={"l_s": 0.0, "l_k": 0.0}, mu_s_0=CASE[1]["mu_s"],
+                         mu_k_0=CASE[1]["mu_k"])
+    short = rec.head(120.0)
     m = truth.time[: len(short.time)] > 20.0
     for noisy, bound in ((short, 12.0), (harness.add_noise(short, 10.0, 0, ["tau_m", "omega_td"]),
                                          30.0)):
@@ -50,16 +52,7 @@ def test_true_friction_bit_speed_tracking(clean):
         err = (h["omega_bit_hat"] - truth.omega_bit[: len(short.time)])[m]
         rms = float(np.sqrt(np.mean(err**2))) * RPM
         assert rms < bound, (noisy.noise, rms)
-        assert h["mu_s_hat"][-1] == 0.34 and h["mu_k_hat"][-1] == 0.187
-
-
-def _head(rec: harness.Record, seconds: float) -> harness.Record:
-    import dataclasses
-
-    n = int(round(seconds * rec.sample_rate)) + 1
-    return dataclasses.replace(rec, time=rec.time[:n], tau_m=rec.tau_m[:n],
-                               omega_td=rec.omega_td[:n],
-                               tau_surface=None if rec.tau_surface is None else rec.tau_surface[:n])
+        assert h["mu_s_hat"][-1] == CASE[1]["mu_s"] and h["mu_k_hat"][-1] == CASE[1]["mu_k"]
 
 
 @pytest.mark.parametrize("case", [1, 2])

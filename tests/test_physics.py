@@ -6,9 +6,8 @@ import numpy as np
 import pytest
 
 from harness.analysis import stick_slip_cycles
+from harness.cases import CASES
 from reference import RPM, reference_string, steady_surface_torque
-
-CASES = {"1": (0.34, 0.187), "2": (0.45, 0.28)}
 
 
 @pytest.mark.parametrize("model", ["gravity", "softString"])
@@ -73,9 +72,9 @@ def test_pipe_bha_interface_reflects_by_impedance_ratio(runner):
     assert both.mean() / incident.mean() == pytest.approx(expected, rel=2e-4)
 
 
-@pytest.fixture(scope="module", params=sorted(CASES))
+@pytest.fixture(scope="module", params=["1", "2"])
 def case_run(request, runner):
-    mu_s, mu_k = CASES[request.param]
+    mu_s, mu_k = CASES[request.param].mu_s, CASES[request.param].mu_k
     res = runner.run(
         {"mu_s": mu_s, "mu_k": mu_k, "probe[1].fraction": 0.5,
          "probe[2].fraction": 0.5 + 2.33 / 2500, "probe[3].fraction": 0.5 + 4.66 / 2500},

@@ -17,12 +17,13 @@ from estimators.rdf.plot import plot_s_curve
 from estimators.rdf.search import integrated_autocorrelation, s_value
 from estimators.rdf.signals import NoisePropagation, lowpass, white_noise_sigma
 from harness.noise import add_noise
+from harness.cases import case as paper_case
 from harness.simulation import simulate_with_truth
 from harness.well import Section, Survey, Well
 
 RPM = 2 * math.pi / 60
 OMEGA_C = 14 * RPM
-CASES = {"1": {"mu_s": 0.34, "mu_k": 0.187}, "2": {"mu_s": 0.45, "mu_k": 0.28}}
+CASES = {name: paper_case(name).start_values for name in ("1", "2")}
 STICK_SLIP = {
     "case1": CASES["1"],
     "case2": CASES["2"],
