@@ -2,8 +2,8 @@
 # Install the independent tools the drop-in checks use (README "Drop-in checks"), each pinned,
 # each skipped when already present, and print how long each step took:
 #
-#   apt (Debian)  gcc-mingw-w64-x86-64-win32 (binaries/win64), valgrind (memcheck), cmake
-#                 (fmpy compile of the source FMUs),
+#   apt (Debian)  gcc-mingw-w64-x86-64-win32 (binaries/win64), wine64 (runs the win64 DLL),
+#                 valgrind (memcheck), cmake (fmpy compile of the source FMUs),
 #                 libclang-dev (fmi-sim's build: bindgen)
 #   crates.io     fmi-sim, installed with `cargo install --locked --root` into a cache folder
 #                 keyed by its version ($FMI_SIM_ROOT), so a warm machine skips the build
@@ -14,7 +14,8 @@
 #                                        needs root or sudo
 #
 # Measured here (2 cores shared with other jobs): apt cold 10 s (update 1 s, mingw-w64 and
-# libclang-dev 9 s); fmi-sim cold build 626 s, warm (cached) 0.1 s.
+# libclang-dev 9 s) plus 7 s for wine64 (23 packages, 700 MB); fmi-sim cold build 626 s
+# (308 s on a quiet machine), warm (cached) 0.1 s.
 #
 # Environment: FMI_SIM_ROOT (default ~/.cache/drillstring-friction/fmi-sim-$FMI_SIM_VERSION),
 # SKIP_APT=1 to install nothing from apt (a developer machine without root).
@@ -29,6 +30,7 @@ APT_PINS=(
     "valgrind=1:3.19.0-1"
     "libclang-dev=1:14.0-55.7~deb12u1"
     "cmake=3.25.1-1"
+    "wine64=8.0~repack-4"
 )
 
 timed() {

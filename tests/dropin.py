@@ -61,6 +61,15 @@ def fmi_sim() -> str:
     return str(path)
 
 
+def wine64() -> str:
+    """Debian's 64-bit Wine loader (package wine64; ``wine64`` on PATH elsewhere)."""
+    for candidate in (shutil.which("wine64"), "/usr/lib/wine/wine64"):
+        if candidate and Path(candidate).exists():
+            return candidate
+    missing_tool("wine64")
+    raise AssertionError("unreachable")
+
+
 def fmu_path(model: str) -> Path:
     """The built ``dist/<model>.fmu``."""
     return default_fmu(model)

@@ -77,18 +77,14 @@ build_fmu_lib() {
     fi
 }
 
-# driver_cmd DRIVER LIB MODEL: the fmu_driver command line of MODEL's reference run (below)
+# driver_cmd DRIVER LIB MODEL: the fmu_driver command line of MODEL's reference run (the runs
+# are defined in tests/c/fmu_args.py)
 driver_cmd() {
     local driver=$1 lib=$2 model=$3
-    local -n spec=DRIVER_RUN_$model
     local a
     # shellcheck disable=SC2207
-    a=($("$PY" tests/c/fmu_args.py "$model" "${spec[@]:2}"))
-    echo "$driver $lib ${a[0]} $RESOURCE_URI ${spec[0]} ${spec[1]} ${a[*]:1}"
+    a=($("$PY" tests/c/fmu_args.py "$model"))
+    echo "$driver $lib ${a[0]} $RESOURCE_URI ${a[*]:1}"
 }
 
-# The run each model's library gets in the driver: STOP STEP [input=value ...]; DrillString's
-# is the DefaultExperiment (120 s, the reference case).
-DRIVER_RUN_DrillString=(120 0.01)
-DRIVER_RUN_FrictionObserver=(20 0.01 tau_m_meas=9000 omega_td_meas=6)
 DRIVER_MODELS=(DrillString FrictionObserver)

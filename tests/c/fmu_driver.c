@@ -1,23 +1,42 @@
 /* A minimal FMI 2.0 co-simulation importer for the memory checks (tests/c/run.sh under ASan +
- * UBSan, tests/c/memcheck.sh under valgrind): it loads an FMU binary with dlopen, as a
- * simulation tool does, and knows nothing of the model.
+ * UBSan, tests/c/memcheck.sh under valgrind) and for the Windows check (the same source
+ * cross-compiled with mingw-w64 and run under Wine, tests/test_dropin_windows.py): it loads an
+ * FMU binary as a simulation tool does (dlopen, or LoadLibrary on Windows) and knows nothing of
+ * the model.
  *
- *   fmu_driver LIB GUID RESOURCE_URI STOP STEP OUT_VRS [VR=VALUE ...]
+ *   fmu_driver [--csv FILE] [--string VR=TEXT ...] LIB GUID RESOURCE_URI STOP STEP OUT_VRS
+ *              [VR=VALUE ...]
  *
  * OUT_VRS is a comma-separated list of Real output value references; each VR=VALUE sets a
- * Real input (held for the whole run). The run: instantiate, initialise, doStep(STEP) to STOP
- * reading the outputs after every step (each must be finite); at STOP/2 the FMU state is
- * taken, serialised, deserialised and the second half is run again from it (it must give the
- * same outputs bit for bit); then fmi2Reset and one more second; terminate and free. Prints a
+ * Real input (held for the whole run), each --string VR=TEXT a String parameter. The run:
+ * instantiate, initialise, doStep(STEP) to STOP reading the outputs after every step (each must
+ * be finite; --csv writes them, with the time, as %.17g); at STOP/2 the FMU state is taken,
+ * serialised, deserialised and the second half is run again from it (it must give the same
+ * outputs bit for bit); then fmi2Reset and one more second; terminate and free. Prints a
  * summary line; exits 0 only if every call returned fmi2OK and every check held. */
 #define _POSIX_C_SOURCE 200809L
 
-#include <dlfcn.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#ifdef _WIN32
+#include <windows.h>
+typedef HMODULE Library;
+static Library lib_open(const char *path) { return LoadLibraryA(path); }
+static void *lib_sym(Library lib, const char *name) { return (void *)GetProcAddress(lib, name); }
+static void lib_close(Library lib) { FreeLibrary(lib); }
+static const char *lib_error(void) { return "LoadLibrary failed"; }
+#else
+#include <dlfcn.h>
+typedef void *Library;
+static Library lib_open(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+static void *lib_sym(Library lib, const char *name) { return dlsym(lib, name); }
+static void lib_close(Library lib) { dlclose(lib); }
+static const char *lib_error(void) { return dlerror(); }
+#endif
 
 #include "fmi2Functions.h"
 
@@ -40,6 +59,7 @@ typedef struct Api {
     fmi2SerializedFMUstateSizeTYPE *state_size;
     fmi2SerializeFMUstateTYPE *serialize;
     fmi2DeSerializeFMUstateTYPE *deserialize;
+    fmi2SetStringTYPE *set_string;
 } Api;
 
 static void logger(fmi2ComponentEnvironment env, fmi2String instanceName, fmi2Status status,
@@ -55,9 +75,9 @@ static void logger(fmi2ComponentEnvironment env, fmi2String instanceName, fmi2St
     if (status >= fmi2Error) (*n_error)++;
 }
 
-static void *sym(void *lib, const char *name)
+static void *sym(Library lib, const char *name)
 {
-    void *p = dlsym(lib, name);
+    void *p = lib_sym(lib, name);
     if (!p) {
         fprintf(stderr, "fmu_driver: %s not exported\n", name);
         exit(2);
@@ -72,9 +92,10 @@ static int ok(fmi2Status st, const char *what)
     return 0;
 }
 
-/* n steps of h from *t; outputs of each step into out[k*nv ...] (may be NULL). */
+/* n steps of h from *t; outputs of each step into out[k*nv ...] and as CSV rows into csv
+ * (either may be NULL). */
 static int run(const Api *api, fmi2Component c, double *t, double h, long n,
-               const fmi2ValueReference *vr, size_t nv, double *out)
+               const fmi2ValueReference *vr, size_t nv, double *out, FILE *csv)
 {
     double y[MAX_VARS];
     for (long k = 0; k < n; k++) {
@@ -87,14 +108,32 @@ static int run(const Api *api, fmi2Component c, double *t, double h, long n,
                 return 0;
             }
         if (out) memcpy(out + (size_t)k * nv, y, nv * sizeof(double));
+        if (csv) {
+            fprintf(csv, "%.17g", *t);
+            for (size_t j = 0; j < nv; j++) fprintf(csv, ",%.17g", y[j]);
+            fputc('\n', csv);
+        }
     }
     return 1;
 }
 
 int main(int argc, char **argv)
 {
+    const char *csv_path = NULL;
+    const char *strings[MAX_VARS];
+    size_t n_strings = 0;
+    int a = 1;
+    for (; a + 1 < argc && strncmp(argv[a], "--", 2) == 0; a += 2) {
+        if (strcmp(argv[a], "--csv") == 0) csv_path = argv[a + 1];
+        else if (strcmp(argv[a], "--string") == 0 && n_strings < MAX_VARS)
+            strings[n_strings++] = argv[a + 1];
+        else break;
+    }
+    argc -= a - 1;
+    argv += a - 1;
     if (argc < 7) {
-        fprintf(stderr, "usage: fmu_driver LIB GUID RESOURCE_URI STOP STEP OUT_VRS [VR=VALUE ...]\n");
+        fprintf(stderr, "usage: fmu_driver [--csv FILE] [--string VR=TEXT ...] LIB GUID "
+                        "RESOURCE_URI STOP STEP OUT_VRS [VR=VALUE ...]\n");
         return 2;
     }
     const double stop = atof(argv[4]), h = atof(argv[5]);
@@ -107,10 +146,15 @@ int main(int argc, char **argv)
         fprintf(stderr, "fmu_driver: need outputs and at least two steps\n");
         return 2;
     }
+    FILE *csv = NULL;
+    if (csv_path && !(csv = fopen(csv_path, "w"))) {
+        fprintf(stderr, "fmu_driver: cannot write %s\n", csv_path);
+        return 2;
+    }
 
-    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
+    Library lib = lib_open(argv[1]);
     if (!lib) {
-        fprintf(stderr, "fmu_driver: %s\n", dlerror());
+        fprintf(stderr, "fmu_driver: %s: %s\n", argv[1], lib_error());
         return 2;
     }
     Api api;
@@ -130,6 +174,7 @@ int main(int argc, char **argv)
     *(void **)&api.state_size = sym(lib, "fmi2SerializedFMUstateSize");
     *(void **)&api.serialize = sym(lib, "fmi2SerializeFMUstate");
     *(void **)&api.deserialize = sym(lib, "fmi2DeSerializeFMUstate");
+    *(void **)&api.set_string = sym(lib, "fmi2SetString");
 
     int n_error = 0, good = 1;
     const fmi2CallbackFunctions cb = {logger, calloc, free, NULL, &n_error};
@@ -137,11 +182,17 @@ int main(int argc, char **argv)
                                       fmi2False, fmi2False);
     if (!c) {
         printf("FAIL: fmi2Instantiate\n");
-        dlclose(lib);
+        lib_close(lib);
         return 1;
     }
     good &= ok(api.setup(c, fmi2False, 0.0, 0.0, fmi2False, 0.0), "fmi2SetupExperiment");
     good &= ok(api.enter_init(c), "fmi2EnterInitializationMode");
+    for (size_t i = 0; i < n_strings && good; i++) {
+        fmi2ValueReference s_vr = (fmi2ValueReference)strtoul(strings[i], NULL, 10);
+        const char *eq = strchr(strings[i], '=');
+        fmi2String text = eq ? eq + 1 : "";
+        good &= ok(api.set_string(c, &s_vr, 1, &text), "fmi2SetString(parameter)");
+    }
     for (int i = 7; i < argc && good; i++) {
         fmi2ValueReference in_vr = (fmi2ValueReference)strtoul(argv[i], NULL, 10);
         const char *eq = strchr(argv[i], '=');
@@ -157,17 +208,17 @@ int main(int argc, char **argv)
     size_t size = 0;
     fmi2Byte *blob = NULL;
     if (good && first && again) {
-        good &= run(&api, c, &t, h, half, vr, nv, NULL);
+        good &= run(&api, c, &t, h, half, vr, nv, NULL, csv);
         t_half = t;
         good = good && ok(api.get_state(c, &state), "fmi2GetFMUstate") &&
                ok(api.state_size(c, state, &size), "fmi2SerializedFMUstateSize");
         if (good && (blob = malloc(size)) != NULL) {
             good = ok(api.serialize(c, state, blob, size), "fmi2SerializeFMUstate") &&
-                   run(&api, c, &t, h, n - half, vr, nv, first) &&
+                   run(&api, c, &t, h, n - half, vr, nv, first, csv) &&
                    ok(api.deserialize(c, blob, size, &restored), "fmi2DeSerializeFMUstate") &&
                    ok(api.set_state(c, restored), "fmi2SetFMUstate");
             t = t_half;
-            good = good && run(&api, c, &t, h, n - half, vr, nv, again);
+            good = good && run(&api, c, &t, h, n - half, vr, nv, again, NULL);
             if (good && memcmp(first, again, (size_t)(n - half) * nv * sizeof(double)) != 0) {
                 printf("FAIL: the run restored from the state differs from the original\n");
                 good = 0;
@@ -183,9 +234,13 @@ int main(int argc, char **argv)
                ok(api.enter_init(c), "fmi2EnterInitializationMode") &&
                ok(api.exit_init(c), "fmi2ExitInitializationMode");
         t = 0.0;
-        good = good && run(&api, c, &t, h, (long)(1.0 / h + 0.5), vr, nv, NULL) &&
+        good = good && run(&api, c, &t, h, (long)(1.0 / h + 0.5), vr, nv, NULL, NULL) &&
                ok(api.terminate(c), "fmi2Terminate");
     } else {
+        good = 0;
+    }
+    if (csv && fclose(csv) != 0) {
+        printf("FAIL: writing %s\n", csv_path);
         good = 0;
     }
     printf("%s: %s, %ld steps of %g s, %zu outputs, state of %zu bytes restored identically, "
@@ -195,6 +250,6 @@ int main(int argc, char **argv)
     free(blob);
     free(first);
     free(again);
-    dlclose(lib);
+    lib_close(lib);
     return good && n_error == 0 ? 0 : 1;
 }
