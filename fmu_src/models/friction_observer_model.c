@@ -10,7 +10,7 @@
 #include "observer.h"
 
 typedef struct Model {
-    DsAllocator al;
+    DsAllocator al; /* first: model_alloc sets it */
     DsSurvey survey;
     DsObserver *obs;
 } Model;
@@ -29,13 +29,8 @@ static void *create(void *vp, const FmuEnv *env)
 {
     FrictionObserverVars *v = vp;
     char err[1200];
-    Model *m = env->calloc_fn(1, sizeof(Model));
-    if (!m) {
-        env->log(env, FMU_LOG_ERROR, "logStatusError", "out of memory");
-        return NULL;
-    }
-    m->al.calloc_fn = env->calloc_fn;
-    m->al.free_fn = env->free_fn;
+    Model *m = model_alloc(env, sizeof(Model)); /* its first member: m->al */
+    if (!m) return NULL;
 
     DsStringConfig cfg;
     const ModelStringParams sp = MODEL_STRING_PARAMS(v);

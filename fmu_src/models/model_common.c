@@ -72,6 +72,18 @@ int model_load_survey(DsSurvey *survey, const char *survey_file, const FmuEnv *e
     return ds_survey_read_csv(survey, survey_file, al, err, errlen);
 }
 
+void *model_alloc(const FmuEnv *env, size_t size)
+{
+    DsAllocator *al = env->calloc_fn(1, size);
+    if (!al) {
+        env->log(env, FMU_LOG_ERROR, "logStatusError", "out of memory");
+        return NULL;
+    }
+    al->calloc_fn = env->calloc_fn;
+    al->free_fn = env->free_fn;
+    return al;
+}
+
 void model_log_grid(const DsString *s, const FmuEnv *env)
 {
     env->log(env, FMU_LOG_OK, "logEvents", "grid: %d nodes, solver step %.6g s",

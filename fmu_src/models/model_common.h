@@ -51,6 +51,11 @@ int model_string_config(DsStringConfig *cfg, const ModelStringParams *p, char *e
 int model_load_survey(DsSurvey *survey, const char *survey_file, const FmuEnv *env,
                       const DsAllocator *al, char *err, size_t errlen);
 
+/* A model's instance data: a zeroed block of `size` bytes from the importer's calloc whose
+ * first member is the DsAllocator the core allocates with, set to the importer's functions.
+ * NULL, with the message logged, when out of memory. */
+void *model_alloc(const FmuEnv *env, size_t size);
+
 void model_log_grid(const DsString *s, const FmuEnv *env);
 
 void model_grid_facts(const DsString *s, double *solver_step, int *n_nodes,

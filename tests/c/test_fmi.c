@@ -657,6 +657,71 @@ static void test_fmu_state(void)
     fmi2FreeInstance(c);
 }
 
+/* The importer's calloc fails at its k-th call, for every k an instance's life reaches
+ * (instantiate, initialise with the default survey and a survey file, a step, FMU state get
+ * and serialise): each failure ends in a NULL instance or fmi2Error/fmi2Fatal with "out of
+ * memory" logged, nothing crashes, and ASan's leak check sees everything freed. */
+static long calloc_budget = -1; /* calls left before calloc fails; -1: never fails */
+static long calloc_calls;
+
+static void *failing_calloc(size_t n, size_t size)
+{
+    calloc_calls++;
+    if (calloc_budget == 0) return NULL;
+    if (calloc_budget > 0) calloc_budget--;
+    return calloc(n, size);
+}
+
+/* One life of an instance; 1 when every call succeeded. */
+static int oom_life(LogCtx *ctx, const char *survey)
+{
+    fmi2CallbackFunctions cb = {logger, failing_calloc, free, NULL, ctx};
+    fmi2Component c = fmi2Instantiate("oom", fmi2CoSimulation, DRILLSTRING_GUID, resource_uri,
+                                      &cb, fmi2False, fmi2False);
+    if (!c) return 0;
+    int ok = enter_init(c) == fmi2OK;
+    const fmi2ValueReference vr = DRILLSTRING_VR_surveyFile;
+    if (ok && survey) ok = fmi2SetString(c, &vr, 1, &survey) == fmi2OK;
+    ok = ok && fmi2ExitInitializationMode(c) == fmi2OK;
+    ok = ok && fmi2DoStep(c, 0.0, H, fmi2True) == fmi2OK;
+    fmi2FMUstate state = NULL;
+    size_t size = 0;
+    ok = ok && fmi2GetFMUstate(c, &state) == fmi2OK &&
+         fmi2SerializedFMUstateSize(c, state, &size) == fmi2OK;
+    if (state) fmi2FreeFMUstate(c, &state);
+    fmi2FreeInstance(c);
+    return ok;
+}
+
+static void test_out_of_memory(void)
+{
+    static const char *const surveys[] = {NULL, "WellB.csv"};
+    for (int s = 0; s < 2; s++) {
+        LogCtx ctx;
+        ctx_clear(&ctx);
+        calloc_budget = -1;
+        calloc_calls = 0;
+        int full = oom_life(&ctx, surveys[s]);
+        const long needed = calloc_calls;
+        long handled = 0, unexplained = 0;
+        quiet_log = 1;
+        for (long k = 0; k < needed; k++) {
+            ctx_clear(&ctx);
+            calloc_budget = k;
+            calloc_calls = 0;
+            int ok = oom_life(&ctx, surveys[s]);
+            if (!ok && strstr(ctx.errors, "out of memory")) handled++;
+            else if (!ok) unexplained++;
+        }
+        quiet_log = 0;
+        calloc_budget = -1;
+        check(full && needed > 3 && handled == needed && unexplained == 0,
+              "calloc failing at each of its %ld calls (survey %s): %ld ended in an error "
+              "naming it, %ld unexplained", needed, surveys[s] ? surveys[s] : "built-in",
+              handled, unexplained);
+    }
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
@@ -676,6 +741,7 @@ int main(void)
     test_bad_parameters();
     test_step_errors();
     test_fmu_state();
+    test_out_of_memory();
     free(out_a);
     free(out_b);
     printf("\ntest_fmi: %d passed, %d failed\n", n_pass, n_fail);
