@@ -73,7 +73,9 @@ def main(argv: list[str]) -> int:
             state = runner.fmu.deSerializeFMUstate(blob)
             runner.fmu.setFMUstate(state)
             runner.fmu.freeFMUstate(state)
-            runner.time = N_SAVE * STEP
+            # the master goes on from the restored state's time (fmi2LastSuccessfulTime): the
+            # FMU steps from the master's clock, so both processes must count time alike
+            runner.time = runner.fmu.getRealStatus(2)
         else:
             raise SystemExit(f"unknown mode {mode}")
         np.save(out, _continue(runner, model, inputs))

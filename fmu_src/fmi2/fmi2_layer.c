@@ -49,6 +49,7 @@ typedef struct Instance {
     double t_start, time, dt;
     long n_done;                 /* solver steps taken */
     long snap_prev_n, snap_cur_n;
+    int init_current;            /* Initialization Mode: the model reflects the variables */
 } Instance;
 
 /* ------------------------------------------------------------------ logging */
@@ -110,6 +111,13 @@ static void log_call(const Instance *in, const char *fmt, ...)
     va_start(ap, fmt);
     vlog(in, FMU_LOG_OK, "logCalls", fmt, ap);
     va_end(ap);
+}
+
+/* A status the FMU cannot give: fmi2Discard (FMI 2.0 section 4.2.3), said under logCalls. */
+static fmi2Status discard(const Instance *in, const char *what)
+{
+    log_call(in, "%s: fmi2Discard", what);
+    return fmi2Discard;
 }
 
 static int allowed(Instance *in, const char *fn, unsigned states)
@@ -415,7 +423,43 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c)
     Instance *in = c;
     if (!allowed(in, "fmi2EnterInitializationMode", ST_INSTANTIATED)) return fmi2Error;
     in->state = ST_INIT;
+    in->init_current = 0;
     log_call(in, "fmi2EnterInitializationMode");
+    return fmi2OK;
+}
+
+/* Build the model from the variables set so far and publish its outputs and calculated
+ * parameters at the start time. */
+static fmi2Status build_model(Instance *in, const char *fn)
+{
+    in->init_current = 0;
+    free_model(in);
+    in->model = in->m->create(in->vars, &in->env);
+    if (!in->model)
+        return fail(in, "%s: %s could not be initialised (see the message above)", fn,
+                    in->m->name);
+    in->dt = in->m->solver_step(in->model);
+    in->n_done = 0;
+    snapshot(in, in->snap_cur);
+    memcpy(in->snap_prev, in->snap_cur, in->m->vars_size);
+    in->snap_prev_n = in->snap_cur_n = 0;
+    fmi2Status st = publish_outputs(in, 1.0);
+    if (st == fmi2OK) in->init_current = 1;
+    return st;
+}
+
+/* In Initialization Mode the outputs and calculated parameters (the XML's InitialUnknowns)
+ * are computed on demand from the parameters set so far, as fmi2ExitInitializationMode will
+ * compute them: a get of one of them builds the model (once until the next set). */
+static fmi2Status init_values(Instance *in, const fmi2ValueReference vr[], size_t nvr,
+                              const char *fn)
+{
+    if (in->state != ST_INIT || in->init_current) return fmi2OK;
+    for (size_t i = 0; i < nvr; i++) {
+        const FmuVar *v = find_var(in, vr[i]);
+        if (v && (v->causality == FMU_OUTPUT || v->causality == FMU_CALCULATED_PARAMETER))
+            return build_model(in, fn);
+    }
     return fmi2OK;
 }
 
@@ -423,21 +467,14 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 {
     Instance *in = c;
     if (!allowed(in, "fmi2ExitInitializationMode", ST_INIT)) return fmi2Error;
-    free_model(in);
-    in->model = in->m->create(in->vars, &in->env);
-    if (!in->model) {
-        in->state = ST_ERROR;
-        return fail(in, "fmi2ExitInitializationMode: %s could not be initialised (see the "
-                        "message above)",
-                    in->m->name);
+    if (!in->init_current || !in->model) {
+        fmi2Status st = build_model(in, "fmi2ExitInitializationMode");
+        if (st != fmi2OK) {
+            in->state = ST_ERROR;
+            return st;
+        }
     }
-    in->dt = in->m->solver_step(in->model);
-    in->n_done = 0;
-    snapshot(in, in->snap_cur);
-    memcpy(in->snap_prev, in->snap_cur, in->m->vars_size);
-    in->snap_prev_n = in->snap_cur_n = 0;
-    fmi2Status st = publish_outputs(in, 1.0);
-    if (st != fmi2OK) return st;
+    in->init_current = 0;
     in->state = ST_STEP_COMPLETE;
     log_call(in, "fmi2ExitInitializationMode: solver step %g s", in->dt);
     return fmi2OK;
@@ -462,6 +499,7 @@ fmi2Status fmi2Reset(fmi2Component c)
     memset(in->snap_cur, 0, in->m->vars_size);
     in->t_start = in->time = in->dt = 0.0;
     in->n_done = in->snap_prev_n = in->snap_cur_n = 0;
+    in->init_current = 0;
     in->state = ST_INSTANTIATED;
     log_call(in, "fmi2Reset");
     return fmi2OK;
@@ -472,7 +510,8 @@ fmi2Status fmi2Reset(fmi2Component c)
 #define GET_GUARD(fn)                                                                        \
     Instance *in = c;                                                                        \
     if (!allowed(in, fn, ANY_STATE)) return fmi2Error;                                       \
-    if (nvr > 0 && (!vr || !value)) return fail(in, "%s: NULL array", fn);
+    if (nvr > 0 && (!vr || !value)) return fail(in, "%s: NULL array", fn);                   \
+    if (init_values(in, vr, nvr, fn) != fmi2OK) return fmi2Error;
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        fmi2Real value[])
@@ -526,7 +565,8 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     Instance *in = c;                                                                        \
     if (!allowed(in, fn, ST_INSTANTIATED | ST_INIT | ST_STEP_COMPLETE | ST_TERMINATED))      \
         return fmi2Error;                                                                    \
-    if (nvr > 0 && (!vr || !value)) return fail(in, "%s: NULL array", fn);
+    if (nvr > 0 && (!vr || !value)) return fail(in, "%s: NULL array", fn);                   \
+    in->init_current = 0;
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        const fmi2Real value[])
@@ -614,7 +654,9 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
         return fail(in, "fmi2DoStep: currentCommunicationPoint = %.17g s does not match the FMU "
                         "time %.17g s",
                     currentCommunicationPoint, in->time);
-    const double t_end = in->time + h;
+    /* from the master's time, not the sum of the steps: a long run at a fixed step (the master
+     * computing k*h) would otherwise drift past the tolerance above (FMI 2.0 section 4.2.2) */
+    const double t_end = currentCommunicationPoint + h;
     const double steps = (t_end - in->t_start) / in->dt;
     /* a target within 1e-6 of a grid time is on the grid: no interpolation, no extra step */
     long n_target = (long)ceil(steps - 1e-6);
@@ -688,7 +730,7 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
     Instance *in = c;
     (void)s; (void)value;
     if (!allowed(in, "fmi2GetStatus", ANY_STATE)) return fmi2Error;
-    return fail(in, "fmi2GetStatus: steps are synchronous; no status is pending");
+    return discard(in, "fmi2GetStatus: steps are synchronous; no status is pending");
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
@@ -699,7 +741,7 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
         *value = in->time;
         return fmi2OK;
     }
-    return fail(in, "fmi2GetRealStatus: only fmi2LastSuccessfulTime is available");
+    return discard(in, "fmi2GetRealStatus: only fmi2LastSuccessfulTime is available");
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
@@ -707,7 +749,7 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Int
     Instance *in = c;
     (void)s; (void)value;
     if (!allowed(in, "fmi2GetIntegerStatus", ANY_STATE)) return fmi2Error;
-    return fail(in, "fmi2GetIntegerStatus: no integer status is defined");
+    return discard(in, "fmi2GetIntegerStatus: no integer status is defined");
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
@@ -718,7 +760,7 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
         *value = fmi2False;
         return fmi2OK;
     }
-    return fail(in, "fmi2GetBooleanStatus: only fmi2Terminated is available");
+    return discard(in, "fmi2GetBooleanStatus: only fmi2Terminated is available");
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
@@ -726,7 +768,7 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
     Instance *in = c;
     (void)s; (void)value;
     if (!allowed(in, "fmi2GetStringStatus", ANY_STATE)) return fmi2Error;
-    return fail(in, "fmi2GetStringStatus: no string status is defined");
+    return discard(in, "fmi2GetStringStatus: no string status is defined");
 }
 
 /* ------------------------------------------------------------------ FMU state
@@ -872,6 +914,7 @@ static fmi2Status state_read(Instance *in, const unsigned char *buf, size_t size
     in->n_done = (long)h.n_done;
     in->snap_prev_n = (long)h.snap_prev_n;
     in->snap_cur_n = (long)h.snap_cur_n;
+    in->init_current = 0;
     return fmi2OK;
 }
 
@@ -904,8 +947,9 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
 {
     Instance *in = c;
-    if (!allowed(in, "fmi2SetFMUstate", ST_INSTANTIATED | ST_INIT | ST_STEP_COMPLETE |
-                                             ST_TERMINATED))
+    /* also from the error state: restarting from a stored state is the FMI 2.0 way out of an
+     * fmi2Error (section 2.1.3) */
+    if (!allowed(in, "fmi2SetFMUstate", ANY_STATE))
         return fmi2Error;
     if (!FMUstate) return fail(in, "fmi2SetFMUstate: FMUstate is NULL");
     const StateBox *box = FMUstate;
