@@ -15,26 +15,36 @@ PY=$VENV/bin/python
 MODELS=(DrillString FrictionObserver)
 
 # Disk needed to install .venv: torch pulls about 3 GB of CUDA wheels from PyPI even for the
-# CPU, and pip unpacks them beside the installed copy (measured peak 9.3 GB, the .venv then
-# 6.1 GB). FREE_SPACE_EXTRA_GB adds what runs beside (.ci/run: fmi-sim's cargo build).
-VENV_FREE_GB=10
+# CPU; pip downloads them to $TMPDIR and installs them into .venv (measured on one disk: peak
+# 9.3 GB, the .venv then 6.1 GB). FREE_SPACE_EXTRA_GB adds what runs beside it in $TMPDIR
+# (.ci/run: fmi-sim's cargo build).
+VENV_FREE_GB=7      # on the checkout's disk
+PIP_TEMP_FREE_GB=4  # in $TMPDIR
 
 # Fail before pip starts, naming the figures, rather than with its ENOSPC half-way through.
+check_free() {
+    local dir=$1 need_gb=$2 free_kb
+    free_kb=$(df -Pk "$dir" | awk 'NR == 2 {print $4}')
+    if [ "$free_kb" -lt $((need_gb * 1024 * 1024)) ]; then
+        echo "build.sh: installing .venv needs ${need_gb} GB free in $dir;" \
+            "$((free_kb / 1024)) MB are free (df -h $dir). Free some space and re-run." >&2
+        exit 1
+    fi
+}
+
 require_free_space() {
-    local need_gb=$1 dir free_kb
-    for dir in "$ROOT" "${TMPDIR:-/tmp}"; do
-        free_kb=$(df -Pk "$dir" | awk 'NR == 2 {print $4}')
-        if [ "$free_kb" -lt $((need_gb * 1024 * 1024)) ]; then
-            echo "build.sh: installing .venv needs ${need_gb} GB free in $dir;" \
-                "$((free_kb / 1024)) MB are free (df -h $dir). Free some space and re-run." >&2
-            exit 1
-        fi
-    done
+    local tmp=${TMPDIR:-/tmp} temp_gb=$((PIP_TEMP_FREE_GB + ${FREE_SPACE_EXTRA_GB:-0}))
+    if [ "$(df -P "$ROOT" | awk 'NR == 2 {print $1}')" = "$(df -P "$tmp" | awk 'NR == 2 {print $1}')" ]; then
+        check_free "$ROOT" $((VENV_FREE_GB + temp_gb))
+    else
+        check_free "$ROOT" "$VENV_FREE_GB"
+        check_free "$tmp" "$temp_gb"
+    fi
 }
 
 setup_venv() {
     if [ ! -x "$PY" ]; then
-        require_free_space $((VENV_FREE_GB + ${FREE_SPACE_EXTRA_GB:-0}))
+        require_free_space
         echo "== creating .venv"
         python3 -m venv "$VENV"
     fi
