@@ -9,6 +9,12 @@ step then agree to 1e-9 of each output's largest magnitude: the same C, but anot
 C runtime and libm, so not bit for bit (measured: 5.5e-14 over DrillString's 120 s of
 stick-slip). The resource folder is passed to the DLL as a ``file:///Z:/...`` URI, the form a
 Windows importer gives, and DrillString reads its survey from it.
+
+tests/c/rig_loop.c, a C master of its own, runs the plant and the observer side by side (the
+plant's tau_m and omega_td into the observer at every 0.01 s point, as a rig simulator would):
+natively it equals the harness's co-simulation (estimators.observer.estimate_online) bit for
+bit, and under Wine on the win64 DLLs to 1e-9 of each output's range (measured: 1.1e-14 over
+60 s, mu_s_hat 0.3 -> 0.306 and mu_k_hat 0.2 -> 0.191 adapting).
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ import numpy as np
 import pytest
 
 import dropin
+from estimators.observer import HISTORY, ObserverConfig, estimate_online
 
 sys.path.insert(0, str(dropin.ROOT / "tests" / "c"))
 from fmu_args import driver_args  # noqa: E402
@@ -31,7 +38,8 @@ from fmu_args import driver_args  # noqa: E402
 #: Largest platform difference allowed, relative to each output's largest magnitude.
 RELATIVE_TOLERANCE = 1e-9
 HEADERS = Path(fmpy.__file__).parent / "c-code"
-DRIVER = dropin.ROOT / "tests" / "c" / "fmu_driver.c"
+C_DIR = dropin.ROOT / "tests" / "c"
+MASTERS = ("fmu_driver", "rig_loop")
 
 
 def windows_path(path: Path) -> str:
@@ -39,18 +47,29 @@ def windows_path(path: Path) -> str:
     return "Z:" + str(path).replace("/", "\\")
 
 
+def windows_uri(folder: Path) -> str:
+    """``folder`` as the file URI a Windows importer passes: file:///Z:/..."""
+    return "file:///" + windows_path(folder).replace("\\", "/")
+
+
 @pytest.fixture(scope="module")
-def drivers(tmp_path_factory) -> dict[str, Path]:
-    """fmu_driver built natively and for win64, with the flags of the project's C."""
+def drivers(tmp_path_factory) -> dict[str, dict[str, Path]]:
+    """The test masters (fmu_driver, rig_loop) built natively and for win64, with the flags of
+    the project's C: platform -> master -> executable."""
     out = tmp_path_factory.mktemp("drivers")
     flags = ["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{HEADERS}"]
     mingw = dropin.which("x86_64-w64-mingw32-gcc")
-    # C99 printf (%zu) from mingw-w64's own stdio rather than msvcrt's
-    subprocess.run([mingw, *flags, "-D__USE_MINGW_ANSI_STDIO=1", "-o", str(out / "driver.exe"),
-                    str(DRIVER)], check=True)
-    subprocess.run([os.environ.get("CC", "cc"), *flags, "-o", str(out / "driver"), str(DRIVER),
-                    "-lm", "-ldl"], check=True)
-    return {"win64": out / "driver.exe", "linux64": out / "driver"}
+    built: dict[str, dict[str, Path]] = {"win64": {}, "linux64": {}}
+    for name in MASTERS:
+        src = str(C_DIR / f"{name}.c")
+        # C99 printf (%zu) from mingw-w64's own stdio rather than msvcrt's
+        subprocess.run([mingw, *flags, "-D__USE_MINGW_ANSI_STDIO=1", "-o",
+                        str(out / f"{name}.exe"), src], check=True)
+        subprocess.run([os.environ.get("CC", "cc"), *flags, "-o", str(out / name), src, "-lm",
+                        "-ldl"], check=True)
+        built["win64"][name] = out / f"{name}.exe"
+        built["linux64"][name] = out / name
+    return built
 
 
 @pytest.fixture(scope="module")
@@ -97,12 +116,12 @@ def test_win64_dll_runs_under_wine_like_linux64(model, survey, drivers, wine_env
         csv = tmp_path / f"{platform}.csv"
         extra = [] if survey is None else ["--string", f"{string_vr(fmu, 'surveyFile')}={survey}"]
         if platform == "win64":
-            cmd = [wine, str(drivers["win64"]), "--csv", windows_path(csv), *extra,
+            cmd = [wine, str(drivers["win64"]["fmu_driver"]), "--csv", windows_path(csv), *extra,
                    windows_path(fmu / "binaries" / "win64" / f"{model}.dll"), guid,
-                   "file:///" + windows_path(fmu / "resources").replace("\\", "/"), *rest]
+                   windows_uri(fmu / "resources"), *rest]
             options[platform] = run_driver(cmd, env)
         else:
-            cmd = [str(drivers["linux64"]), "--csv", str(csv), *extra,
+            cmd = [str(drivers["linux64"]["fmu_driver"]), "--csv", str(csv), *extra,
                    str(fmu / "binaries" / "linux64" / f"{model}.so"), guid,
                    (fmu / "resources").as_uri(), *rest]
             options[platform] = run_driver(cmd)
@@ -120,10 +139,56 @@ def test_win64_dll_runs_under_wine_like_linux64(model, survey, drivers, wine_env
         # to initialise and names the variable and the file
         empty = tmp_path / "empty"
         empty.mkdir()
-        proc = subprocess.run([wine, str(drivers["win64"]), *extra,
+        proc = subprocess.run([wine, str(drivers["win64"]["fmu_driver"]), *extra,
                                windows_path(fmu / "binaries" / "win64" / f"{model}.dll"), guid,
-                               "file:///" + windows_path(empty).replace("\\", "/"), *rest],
+                               windows_uri(empty), *rest],
                               capture_output=True, text=True, env=env, timeout=300)
         assert proc.returncode == 1, proc.stdout
         assert f"surveyFile: cannot open '{survey}'" in proc.stdout, proc.stdout
         assert "FAIL: fmi2ExitInitializationMode returned 3" in proc.stdout, proc.stdout
+
+
+def vrs(md, names) -> str:
+    return ",".join(str(next(v.valueReference for v in md.modelVariables if v.name == n))
+                    for n in names)
+
+
+def test_rig_loop_in_c_equals_the_harness_cosimulation(drivers, wine_env, tmp_path):
+    wine, env = wine_env
+    stop = 60.0
+    mds = {}
+    for model in dropin.MODELS:
+        with zipfile.ZipFile(dropin.fmu_path(model)) as z:
+            z.extractall(tmp_path / model)
+        mds[model] = fmpy.read_model_description(str(tmp_path / model / "modelDescription.xml"))
+    plant, obs = mds["DrillString"], mds["FrictionObserver"]
+    links = [vrs(plant, ["tau_m", "omega_td"]), vrs(obs, ["tau_m_meas", "omega_td_meas"]),
+             vrs(obs, HISTORY)]
+    resources = tmp_path / "DrillString" / "resources"
+
+    def lib(model: str, platform: str) -> Path:
+        ext = "dll" if platform == "win64" else "so"
+        return tmp_path / model / "binaries" / platform / f"{model}.{ext}"
+
+    lin_csv, win_csv = tmp_path / "linux64.csv", tmp_path / "win64.csv"
+    run_driver([str(drivers["linux64"]["rig_loop"]), "--csv", str(lin_csv),
+                str(lib("DrillString", "linux64")), plant.guid,
+                str(lib("FrictionObserver", "linux64")), obs.guid, resources.as_uri(),
+                repr(stop), "0.01", *links])
+    run_driver([wine, str(drivers["win64"]["rig_loop"]), "--csv", windows_path(win_csv),
+                windows_path(lib("DrillString", "win64")), plant.guid,
+                windows_path(lib("FrictionObserver", "win64")), obs.guid,
+                windows_uri(resources), repr(stop), "0.01",
+                *links], env)
+    lin = np.loadtxt(lin_csv, delimiter=",")
+    win = np.loadtxt(win_csv, delimiter=",")
+    # the harness's master: the same loop in Python through fmpy, the FMUs' defaults
+    res = estimate_online({}, stop, config=ObserverConfig(startup=None)).result
+    harness_run = np.column_stack([res.time] + [res.outputs["observer"][k] for k in HISTORY])
+    assert lin.shape == harness_run.shape == win.shape == (round(stop / 0.01) + 1, 1 + len(HISTORY))
+    assert np.array_equal(lin, harness_run)
+    mu_s_hat, mu_k_hat = lin[:, 1 + HISTORY.index("mu_s_hat")], lin[:, 1 + HISTORY.index("mu_k_hat")]
+    assert mu_s_hat[-1] != mu_s_hat[0] and mu_k_hat[-1] != mu_k_hat[0]  # the laws did adapt
+    scale = np.maximum(np.abs(lin[:, 1:]).max(axis=0), np.finfo(float).tiny)
+    rel = (np.abs(win[:, 1:] - lin[:, 1:]).max(axis=0) / scale).max()
+    assert rel <= RELATIVE_TOLERANCE, rel

@@ -17,80 +17,8 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
 
-#ifdef _WIN32
-#include <windows.h>
-typedef HMODULE Library;
-static Library lib_open(const char *path) { return LoadLibraryA(path); }
-static void *lib_sym(Library lib, const char *name) { return (void *)GetProcAddress(lib, name); }
-static void lib_close(Library lib) { FreeLibrary(lib); }
-static const char *lib_error(void) { return "LoadLibrary failed"; }
-#else
-#include <dlfcn.h>
-typedef void *Library;
-static Library lib_open(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
-static void *lib_sym(Library lib, const char *name) { return dlsym(lib, name); }
-static void lib_close(Library lib) { dlclose(lib); }
-static const char *lib_error(void) { return dlerror(); }
-#endif
-
-#include "fmi2Functions.h"
-
-#define MAX_VARS 256
-
-typedef struct Api {
-    fmi2InstantiateTYPE *instantiate;
-    fmi2FreeInstanceTYPE *free_instance;
-    fmi2SetupExperimentTYPE *setup;
-    fmi2EnterInitializationModeTYPE *enter_init;
-    fmi2ExitInitializationModeTYPE *exit_init;
-    fmi2TerminateTYPE *terminate;
-    fmi2ResetTYPE *reset;
-    fmi2GetRealTYPE *get_real;
-    fmi2SetRealTYPE *set_real;
-    fmi2DoStepTYPE *do_step;
-    fmi2GetFMUstateTYPE *get_state;
-    fmi2SetFMUstateTYPE *set_state;
-    fmi2FreeFMUstateTYPE *free_state;
-    fmi2SerializedFMUstateSizeTYPE *state_size;
-    fmi2SerializeFMUstateTYPE *serialize;
-    fmi2DeSerializeFMUstateTYPE *deserialize;
-    fmi2SetStringTYPE *set_string;
-} Api;
-
-static void logger(fmi2ComponentEnvironment env, fmi2String instanceName, fmi2Status status,
-                   fmi2String category, fmi2String message, ...)
-{
-    int *n_error = env;
-    char buf[4096];
-    va_list ap;
-    va_start(ap, message);
-    vsnprintf(buf, sizeof buf, message, ap);
-    va_end(ap);
-    printf("   [log %s %d %s] %s\n", instanceName, (int)status, category, buf);
-    if (status >= fmi2Error) (*n_error)++;
-}
-
-static void *sym(Library lib, const char *name)
-{
-    void *p = lib_sym(lib, name);
-    if (!p) {
-        fprintf(stderr, "fmu_driver: %s not exported\n", name);
-        exit(2);
-    }
-    return p;
-}
-
-static int ok(fmi2Status st, const char *what)
-{
-    if (st == fmi2OK) return 1;
-    printf("FAIL: %s returned %d\n", what, (int)st);
-    return 0;
-}
+#include "fmi_import.h"
 
 /* n steps of h from *t; outputs of each step into out[k*nv ...] and as CSV rows into csv
  * (either may be NULL). */
@@ -138,9 +66,7 @@ int main(int argc, char **argv)
     }
     const double stop = atof(argv[4]), h = atof(argv[5]);
     fmi2ValueReference vr[MAX_VARS];
-    size_t nv = 0;
-    for (char *tok = strtok(argv[6], ","); tok && nv < MAX_VARS; tok = strtok(NULL, ","))
-        vr[nv++] = (fmi2ValueReference)strtoul(tok, NULL, 10);
+    const size_t nv = parse_vrs(argv[6], vr);
     const long n = (long)(stop / h + 0.5), half = n / 2;
     if (nv == 0 || n < 2 || !(h > 0.0)) {
         fprintf(stderr, "fmu_driver: need outputs and at least two steps\n");
@@ -152,29 +78,9 @@ int main(int argc, char **argv)
         return 2;
     }
 
-    Library lib = lib_open(argv[1]);
-    if (!lib) {
-        fprintf(stderr, "fmu_driver: %s: %s\n", argv[1], lib_error());
-        return 2;
-    }
     Api api;
-    *(void **)&api.instantiate = sym(lib, "fmi2Instantiate");
-    *(void **)&api.free_instance = sym(lib, "fmi2FreeInstance");
-    *(void **)&api.setup = sym(lib, "fmi2SetupExperiment");
-    *(void **)&api.enter_init = sym(lib, "fmi2EnterInitializationMode");
-    *(void **)&api.exit_init = sym(lib, "fmi2ExitInitializationMode");
-    *(void **)&api.terminate = sym(lib, "fmi2Terminate");
-    *(void **)&api.reset = sym(lib, "fmi2Reset");
-    *(void **)&api.get_real = sym(lib, "fmi2GetReal");
-    *(void **)&api.set_real = sym(lib, "fmi2SetReal");
-    *(void **)&api.do_step = sym(lib, "fmi2DoStep");
-    *(void **)&api.get_state = sym(lib, "fmi2GetFMUstate");
-    *(void **)&api.set_state = sym(lib, "fmi2SetFMUstate");
-    *(void **)&api.free_state = sym(lib, "fmi2FreeFMUstate");
-    *(void **)&api.state_size = sym(lib, "fmi2SerializedFMUstateSize");
-    *(void **)&api.serialize = sym(lib, "fmi2SerializeFMUstate");
-    *(void **)&api.deserialize = sym(lib, "fmi2DeSerializeFMUstate");
-    *(void **)&api.set_string = sym(lib, "fmi2SetString");
+    Library lib = api_load(argv[1], &api);
+    if (!lib) return 2;
 
     int n_error = 0, good = 1;
     const fmi2CallbackFunctions cb = {logger, calloc, free, NULL, &n_error};
