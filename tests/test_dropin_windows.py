@@ -86,16 +86,17 @@ def wine_env(tmp_path_factory):
     subprocess.run(["rm", "-rf", str(prefix)], check=False)
 
 
-def run_driver(cmd: list[str], env: dict[str, str] | None = None) -> str:
+def run_driver(cmd: list[str], env: dict[str, str] | None = None) -> None:
+    """Run a test master; it must exit 0 with its PASS line."""
     proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
     assert proc.returncode == 0 and "PASS:" in proc.stdout, (proc.stdout[-4000:],
                                                             proc.stderr[-2000:])
-    return proc.stdout
 
 
-def string_vr(model_dir: Path, name: str) -> int:
-    md = fmpy.read_model_description(str(model_dir / "modelDescription.xml"))
-    return next(v.valueReference for v in md.modelVariables if v.name == name)
+def vrs(md, names) -> str:
+    """The value references of ``names`` in model description ``md``, comma-separated."""
+    return ",".join(str(next(v.valueReference for v in md.modelVariables if v.name == n))
+                    for n in names)
 
 
 CASES = [("DrillString", None), ("DrillString", "WellB.csv"), ("FrictionObserver", None)]
@@ -111,20 +112,20 @@ def test_win64_dll_runs_under_wine_like_linux64(model, survey, drivers, wine_env
             dropin.missing_tool("mingw-w64 (dist FMU built without binaries/win64)")
         z.extractall(fmu)
     guid, *rest = driver_args(model)
-    options = {}
+    md = fmpy.read_model_description(str(fmu / "modelDescription.xml"))
+    extra = [] if survey is None else ["--string", f"{vrs(md, ['surveyFile'])}={survey}"]
     for platform in ("linux64", "win64"):
         csv = tmp_path / f"{platform}.csv"
-        extra = [] if survey is None else ["--string", f"{string_vr(fmu, 'surveyFile')}={survey}"]
         if platform == "win64":
             cmd = [wine, str(drivers["win64"]["fmu_driver"]), "--csv", windows_path(csv), *extra,
                    windows_path(fmu / "binaries" / "win64" / f"{model}.dll"), guid,
                    windows_uri(fmu / "resources"), *rest]
-            options[platform] = run_driver(cmd, env)
+            run_driver(cmd, env)
         else:
             cmd = [str(drivers["linux64"]["fmu_driver"]), "--csv", str(csv), *extra,
                    str(fmu / "binaries" / "linux64" / f"{model}.so"), guid,
                    (fmu / "resources").as_uri(), *rest]
-            options[platform] = run_driver(cmd)
+            run_driver(cmd)
     lin = np.loadtxt(tmp_path / "linux64.csv", delimiter=",", ndmin=2)
     win = np.loadtxt(tmp_path / "win64.csv", delimiter=",", ndmin=2)
     stop, step = float(rest[0]), float(rest[1])
@@ -146,11 +147,6 @@ def test_win64_dll_runs_under_wine_like_linux64(model, survey, drivers, wine_env
         assert proc.returncode == 1, proc.stdout
         assert f"surveyFile: cannot open '{survey}'" in proc.stdout, proc.stdout
         assert "FAIL: fmi2ExitInitializationMode returned 3" in proc.stdout, proc.stdout
-
-
-def vrs(md, names) -> str:
-    return ",".join(str(next(v.valueReference for v in md.modelVariables if v.name == n))
-                    for n in names)
 
 
 def test_rig_loop_in_c_equals_the_harness_cosimulation(drivers, wine_env, tmp_path):
