@@ -118,4 +118,28 @@ static size_t parse_vrs(char *list, fmi2ValueReference *vr)
     return n;
 }
 
+/* The --csv output of the masters: time, then the values, as %.17g (exact round trip). */
+static FILE *csv_open(const char *path, const char *prog)
+{
+    FILE *f = path ? fopen(path, "w") : NULL;
+    if (path && !f) fprintf(stderr, "%s: cannot write %s\n", prog, path);
+    return f;
+}
+
+static void csv_row(FILE *f, double t, const double *y, size_t n)
+{
+    if (!f) return;
+    fprintf(f, "%.17g", t);
+    for (size_t j = 0; j < n; j++) fprintf(f, ",%.17g", y[j]);
+    fputc('\n', f);
+}
+
+/* 1 if the file (or none) was written completely. */
+static int csv_close(FILE *f, const char *path)
+{
+    if (!f || fclose(f) == 0) return 1;
+    printf("FAIL: writing %s\n", path);
+    return 0;
+}
+
 #endif

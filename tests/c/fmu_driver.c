@@ -36,11 +36,7 @@ static int run(const Api *api, fmi2Component c, double *t, double h, long n,
                 return 0;
             }
         if (out) memcpy(out + (size_t)k * nv, y, nv * sizeof(double));
-        if (csv) {
-            fprintf(csv, "%.17g", *t);
-            for (size_t j = 0; j < nv; j++) fprintf(csv, ",%.17g", y[j]);
-            fputc('\n', csv);
-        }
+        csv_row(csv, *t, y, nv);
     }
     return 1;
 }
@@ -72,11 +68,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "fmu_driver: need outputs and at least two steps\n");
         return 2;
     }
-    FILE *csv = NULL;
-    if (csv_path && !(csv = fopen(csv_path, "w"))) {
-        fprintf(stderr, "fmu_driver: cannot write %s\n", csv_path);
-        return 2;
-    }
+    FILE *csv = csv_open(csv_path, "fmu_driver");
+    if (csv_path && !csv) return 2;
 
     Api api;
     Library lib = api_load(argv[1], &api);
@@ -145,10 +138,7 @@ int main(int argc, char **argv)
     } else {
         good = 0;
     }
-    if (csv && fclose(csv) != 0) {
-        printf("FAIL: writing %s\n", csv_path);
-        good = 0;
-    }
+    if (!csv_close(csv, csv_path)) good = 0;
     printf("%s: %s, %ld steps of %g s, %zu outputs, state of %zu bytes restored identically, "
            "%d errors logged\n",
            good && n_error == 0 ? "PASS" : "FAIL", argv[1], n, h, nv, size, n_error);

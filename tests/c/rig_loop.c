@@ -83,11 +83,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "rig_loop: need matching connections, outputs and at least one step\n");
         return 2;
     }
-    FILE *csv = NULL;
-    if (csv_path && !(csv = fopen(csv_path, "w"))) {
-        fprintf(stderr, "rig_loop: cannot write %s\n", csv_path);
-        return 2;
-    }
+    FILE *csv = csv_open(csv_path, "rig_loop");
+    if (csv_path && !csv) return 2;
 
     int n_error = 0;
     const fmi2CallbackFunctions cb = {logger, calloc, free, NULL, &n_error};
@@ -104,19 +101,12 @@ int main(int argc, char **argv)
                ok(obs.api.set_real(obs.c, obs_in, n_link, u), "observer fmi2SetReal") &&
                ok(obs.api.get_real(obs.c, obs_out, n_rec, y), "observer fmi2GetReal") &&
                finite_all(y, n_rec, t);
-        if (good && csv) {
-            fprintf(csv, "%.17g", t);
-            for (size_t j = 0; j < n_rec; j++) fprintf(csv, ",%.17g", y[j]);
-            fputc('\n', csv);
-        }
+        if (good) csv_row(csv, t, y, n_rec);
         if (good && k < n)
             good = ok(plant.api.do_step(plant.c, t, h, fmi2True), "plant fmi2DoStep") &&
                    ok(obs.api.do_step(obs.c, t, h, fmi2True), "observer fmi2DoStep");
     }
-    if (csv && fclose(csv) != 0) {
-        printf("FAIL: writing %s\n", csv_path);
-        good = 0;
-    }
+    if (!csv_close(csv, csv_path)) good = 0;
     fmu_end(&obs);
     fmu_end(&plant);
     good = good && n_error == 0;
