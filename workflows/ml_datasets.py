@@ -145,6 +145,14 @@ PAPER_DATASETS: dict[str, DatasetSpec] = {
                               description="DS1 ranges of mu_s and f_rat at the case depth 2500 m"),
 }
 
+#: The hybrid estimator's network (mu_s with mu_k given; estimators/hybrid): Well B at the case
+#: depth, f_rat up to 0.85 so that the paper's text case (0.29/0.42 = 0.69) lies inside, two
+#: noise copies per point (the network learns mu_s from a 1-D family of spectra per mu_k).
+HYBRID_DATASET = DatasetSpec(
+    "hybrid_case_depth", 1500, (0.2, 0.83), (0.2, 0.85), (2500.0, 2500.0), seed=7,
+    noise_seed0=700_000, noise_copies=2,
+    description="mu_s 0.2-0.83, f_rat 0.2-0.85 at the case depth 2500 m, two noise copies")
+
 
 @dataclass(frozen=True)
 class RunClass:

@@ -50,14 +50,15 @@ cbuild() {
 }
 
 # c_tests RUN: build the C unit tests (test_core, test_observer, test_fmi) with the caller's
-# CFLAGS into $OUT and run each as RUN NAME BINARY; a build failure sets status=1
+# CFLAGS into $OUT and run each as RUN NAME BINARY (test_observer with the caller's array
+# OBSERVER_ARGS, if set); a build failure sets status=1
 c_tests() {
     local run=$1
     if cbuild "$OUT" test_core CFLAGS tests/c/test_core.c "${CORE_SRCS[@]}"; then
         "$run" test_core "$OUT/test_core"
     else status=1; fi
     if cbuild "$OUT" test_observer CFLAGS tests/c/test_observer.c "${CORE_SRCS[@]}"; then
-        "$run" test_observer "$OUT/test_observer"
+        "$run" test_observer "$OUT/test_observer" ${OBSERVER_ARGS[@]+"${OBSERVER_ARGS[@]}"}
     else status=1; fi
     # shellcheck disable=SC2046
     if cbuild "$OUT" test_fmi CFLAGS tests/c/test_fmi.c $(model_srcs DrillString); then

@@ -49,6 +49,9 @@ memcheck() {
     fi
 }
 
+# the start-up stage's copies on a coarser grid: the same code paths under valgrind in a fifth
+# of the time (the full grid runs under ASan and UBSan, tests/c/run.sh)
+OBSERVER_ARGS=(--quick)
 c_tests memcheck
 if cbuild "$OUT" fmu_driver CFLAGS tests/c/fmu_driver.c; then
     for m in "${DRIVER_MODELS[@]}"; do

@@ -269,7 +269,7 @@ static void test_saturation(void)
  * tests/test_observer_live.py's), a state saved mid-scan replays bit for bit, and the
  * schedule's limits are refused with the parameter's name. */
 #define REPLAY 500
-static void test_startup_stage(void)
+static void test_startup_stage(int quick)
 {
     Plant p;
     plant_make(&p, 0.34, 0.187);
@@ -278,6 +278,13 @@ static void test_startup_stage(void)
     DsStartupConfig sc = ds_startup_defaults();
     sc.scan_start = 40.0;
     sc.scan_duration = 10.0;
+    if (quick) {
+        /* under valgrind (tests/c/memcheck.sh): the same code paths on a fifth of the copies
+         * (the full grid runs under ASan, tests/c/run.sh) */
+        sc.coarse_step = 0.02;
+        sc.half_width = 0.01;
+        sc.step = 0.0025;
+    }
     char err[512];
     DsStartup *st = ds_startup_create(&sc, o, &c, &p.sv, &AL, err, sizeof err);
     if (!st) {
@@ -346,14 +353,16 @@ static void test_startup_stage(void)
     plant_free(&p);
 }
 
-int main(void)
+/* test_observer [--quick]: --quick runs the start-up stage on a coarser grid */
+int main(int argc, char **argv)
 {
+    const int quick = argc > 1 && strcmp(argv[1], "--quick") == 0;
     test_no_friction();
     test_tracking();
     test_validation();
     test_state_roundtrip();
     test_saturation();
-    test_startup_stage();
+    test_startup_stage(quick);
     printf("%d passed, %d failed\n", n_pass, n_fail);
     return n_fail > 100 ? 100 : n_fail;
 }
