@@ -275,7 +275,8 @@ case "${1:-}" in
         # estimators, a few minutes on 2 cores); prints Tables II/III beside the paper's
         shift
         mkdir -p out
-        "$PY" -m harness compare --runs 6 --out out/demo "$@"
+        "$PY" -m harness compare --runs 6 --out out/demo --method observer --method rdf \
+            --method ml --method hybrid --method baseline "$@"
         ;;
     *)
         echo "usage: ./build.sh [test|demo] [args...]" >&2

@@ -148,15 +148,17 @@ class Record:
         """Time span of the record [s]."""
         return float(self.time[-1] - self.time[0]) if len(self.time) else 0.0
 
-    def head(self, duration: float) -> "Record":
+    def head(self, duration: float, measured: bool = False) -> "Record":
         """The first ``duration`` seconds of a noise-free record (samples with
         t <= t0 + duration), metadata unchanged.
 
         A simulated record's head is the record a shorter simulation from the same start would
         give (the plant is causal and deterministic). Noisy records are refused: their noise
-        level was set from the power of the whole record; cut first, then add noise.
+        level was set from the power of the whole record; cut first, then add noise. With
+        ``measured=True`` a noisy record is cut as it is (an estimator reading the first part
+        of a measurement, e.g. the hybrid's RDF); the noise metadata is kept.
         """
-        if self.noise is not None:
+        if self.noise is not None and not measured:
             raise ValueError("cut a noise-free record, then add noise (the SNR is measured over "
                              "the record)")
         if not 0.0 < duration <= self.duration + 0.5 / self.sample_rate:

@@ -34,10 +34,14 @@ OBSERVER_DURATION = 600.0
 SHORT_DURATION = 120.0
 #: Sample rate of every record [Hz].
 SAMPLE_RATE = 100.0
-#: The three estimators, in the tables' order.
+#: The paper's three estimators, in the tables' order (the comparison's default).
 METHODS = ("observer", "rdf", "ml")
+#: Every method the comparison can run: the paper's three, their combination (paper VI-D) and
+#: the industry baseline (``--method``; ``./build.sh demo`` runs all five).
+ALL_METHODS = METHODS + ("hybrid", "baseline")
 METHOD_NAMES = {"observer": "adaptive observer", "rdf": "recursive dynamics",
-                "ml": "machine learning"}
+                "ml": "machine learning", "hybrid": "hybrid (RDF mu_k fixed)",
+                "baseline": "industry baseline (one factor)"}
 PARAMETERS = ("mu_s", "mu_k")
 
 

@@ -700,7 +700,7 @@ def _compare_parser(k: argparse.ArgumentParser) -> None:
     k.add_argument("--duration", type=positive_float, default=cases.SHORT_DURATION,
                    help=f"the RDF's and ML estimator's record, its first part [s] "
                         f"({cases.SHORT_DURATION:g})")
-    k.add_argument("--method", action="append", choices=list(cases.METHODS), default=None,
+    k.add_argument("--method", action="append", choices=list(cases.ALL_METHODS), default=None,
                    help=f"an estimator (repeatable; default all: {', '.join(cases.METHODS)})")
     k.add_argument("--ml-model", type=Path, default=None, metavar="PATH",
                    help="the ML network (default estimators/ml/models/case_depth_2500m)")

@@ -50,8 +50,8 @@ from harness.fmu import FmuError, default_fmu
 from harness.noise import NoiseSpec, empirical_snr_db
 from harness.record import PROJECT_VERSION, GroundTruth, Record, atomic_write_bytes, to_json
 
-from .cases import (CASES, METHODS, N_RUNS, OBSERVER_DURATION, OMEGA_C, PARAMETERS,
-                    SAMPLE_RATE, SHORT_DURATION, SNR_DB, case as get_case, paper)
+from .cases import (ALL_METHODS, CASES, METHODS, N_RUNS, OBSERVER_DURATION, OMEGA_C,
+                    PARAMETERS, SAMPLE_RATE, SHORT_DURATION, SNR_DB, case as get_case, paper)
 
 FORMAT = "drillstring-compare/1"
 #: Seconds between the observer history samples kept per run (for the convergence figure).
@@ -86,7 +86,9 @@ class CompareConfig:
     sample_rate : float
         [Hz].
     methods : tuple of str
-        Estimators to run ("observer", "rdf", "ml").
+        Estimators to run (default the paper's three; any of
+        :data:`workflows.cases.ALL_METHODS`: "hybrid" gets the long record, "baseline" the
+        short one, like the RDF whose mu_k it is compared with).
     ml_model : str or None
         The ML estimator's network (None: :func:`default_ml_model`).
     """
@@ -108,9 +110,9 @@ class CompareConfig:
             raise ValueError(f"cases must be distinct and not empty, got {self.cases}")
         if self.runs < 1 or self.first_seed < 0:
             raise ValueError("need runs >= 1 and first_seed >= 0")
-        bad = [m for m in self.methods if m not in METHODS]
+        bad = [m for m in self.methods if m not in ALL_METHODS]
         if bad or not self.methods:
-            raise ValueError(f"methods must be among {METHODS}, got {self.methods}")
+            raise ValueError(f"methods must be among {ALL_METHODS}, got {self.methods}")
         if not 0.0 < self.short_duration <= self.observer_duration:
             raise ValueError("need 0 < short_duration <= observer_duration")
 
@@ -165,6 +167,10 @@ def _diagnostics(method: str, d: dict[str, Any]) -> dict[str, Any]:
         keep = ("samples_used", "residual_rms", "omega_c_hat", "omega_c_identified", "cutoffs",
                 "omega_c_interval", "mu_k_sd")
         out = {k: d[k] for k in keep if k in d}
+    elif method == "hybrid":
+        out = {k: d[k] for k in ("sources", "candidates", "weights", "rdf") if k in d}
+    elif method == "baseline":
+        out = {k: d[k] for k in ("window", "tau_mean", "normal_force_model", "samples") if k in d}
     else:
         out = {k: d[k] for k in ("features", "outside_training_range", "mu_s_unidentified")
                if k in d}
@@ -188,6 +194,7 @@ def estimate_one(method: str, record: Record, ml_model: str | os.PathLike | None
     FMU fails (``FmuError``).
     """
     from estimators import EstimationError, get_estimator
+    from estimators.hybrid import HybridConfig
     from estimators.observer import ObserverConfig
 
     estimate = get_estimator(method)
@@ -197,6 +204,8 @@ def estimate_one(method: str, record: Record, ml_model: str | os.PathLike | None
             est = estimate(record, ml_model, calibration)
         elif method == "observer" and (observer_fmu is not None or calibration is not None):
             est = estimate(record, ObserverConfig(fmu=observer_fmu, calibration=calibration))
+        elif method == "hybrid" and observer_fmu is not None:
+            est = estimate(record, HybridConfig(observer=ObserverConfig(fmu=observer_fmu)))
         else:
             est = estimate(record)
     except (EstimationError, FmuError) as exc:
@@ -251,13 +260,14 @@ class EstimateRun:
         FMU (default: the built one)."""
         model = model_files(ml_model) if "ml" in methods else ()
         obs = ShippedFile.read(observer_fmu or default_fmu("FrictionObserver")) \
-            if "observer" in methods else None
+            if "observer" in methods or "hybrid" in methods else None
         return cls(case, short_duration, tuple(methods), model, obs)
 
     def _estimate(self, method: str, record: Record) -> dict[str, Any]:
         model = local_group(self.ml_model) / Path(self.ml_model[0].name).stem \
             if method == "ml" else None
-        obs = self.observer_fmu.local_path() if method == "observer" and self.observer_fmu \
+        obs = self.observer_fmu.local_path() \
+            if method in ("observer", "hybrid") and self.observer_fmu \
             else None
         return estimate_one(method, record, model, obs)
 
@@ -271,7 +281,8 @@ class EstimateRun:
 
     def __call__(self, run: RunSpec, record: Record, truth: GroundTruth) -> dict[str, Any]:
         long_rec, short_clean, short_rec = self.records(run, record)
-        inputs = {"observer": long_rec, "rdf": short_rec, "ml": short_rec}
+        inputs = {"observer": long_rec, "rdf": short_rec, "ml": short_rec, "hybrid": long_rec,
+                  "baseline": short_rec}
         return {
             "case": self.case, "seed": run.seed, "run_id": run.id,
             "true": {k: record.true_friction[k] for k in ("mu_s", "mu_k", "omega_c")}

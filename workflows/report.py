@@ -17,7 +17,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .cases import METHOD_NAMES, METHODS, PARAMETERS, case as get_case
+from .cases import ALL_METHODS, METHOD_NAMES, PARAMETERS, case as get_case
 
 Doc = dict[str, Any]
 TABLE_TITLES = {"1": "Table II", "2": "Table III"}
@@ -76,7 +76,7 @@ def summary_table(doc: Doc) -> str:
          "|---|---|---|---|---|---|---|---|---|---|"]
     for c, cs in doc["cases"].items():
         label = get_case(c).label()
-        for m in (x for x in METHODS if x in cs["methods"]):
+        for m in (x for x in ALL_METHODS if x in cs["methods"]):
             n = cs["methods"][m]["n_ok"]
             L.append(
                 f"| {label} | {METHOD_NAMES[m]} (n={n}) | {_value(doc, c, m, 'mu_s')} | "
@@ -97,7 +97,7 @@ def _case_tables(doc: Doc, c: str) -> list[str]:
          f"{cs['n_done']} of {cs['n_runs']} runs done, {cs['n_failed_runs']} failed runs.", "",
          "| algorithm | mu_s here | mu_s paper | mu_k here | mu_k paper |",
          "|---|---|---|---|---|"]
-    methods = [m for m in METHODS if m in cs["methods"]]
+    methods = [m for m in ALL_METHODS if m in cs["methods"]]
     for m in methods:
         L.append(f"| {METHOD_NAMES[m]} | {_value(doc, c, m, 'mu_s')} | "
                  f"{_paper_ms(_cell(doc, c, m, 'mu_s')) if m != 'rdf' else 'N.A.'} | "
@@ -337,11 +337,11 @@ def scatter_figure(doc: Doc, run_docs: dict[str, list[Doc]], path: Path) -> Path
         return None
     plt = _plt()
     fig, axes = plt.subplots(1, len(cases), figsize=(5.2 * len(cases), 4.8), squeeze=False)
-    colors = {"observer": "C0", "rdf": "C2", "ml": "C1"}
+    colors = {"observer": "C0", "rdf": "C2", "ml": "C1", "hybrid": "C3"}
     for ax, c in zip(axes[0], cases):
         case = get_case(c)
         ys: list[float] = [case.mu_s]
-        for m in ("ml", "observer"):
+        for m in ("ml", "observer", "hybrid"):
             pts = np.array([(d["estimates"][m]["mu_k"], d["estimates"][m]["mu_s"])
                             for d in run_docs.get(c, []) if d["estimates"].get(m, {}).get("ok")])
             if pts.size:

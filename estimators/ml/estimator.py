@@ -22,7 +22,7 @@ import os
 import time
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -32,7 +32,7 @@ from ..checks import Requirements, check_record
 from ..regime import torque_oscillation
 from ..sensor import torque_zero
 from .domain import model_domain
-from .features import FEATURE_DEFINITION, FEATURE_NAMES, record_features
+from .features import FEATURE_DEFINITION, FEATURE_NAMES, RecordFeatures, record_features
 from .model_io import MODELS_DIR, load_model
 from .network import TrainedNetwork
 
@@ -99,6 +99,55 @@ def get_model(model: TrainedNetwork | str | os.PathLike | None = None) -> Traine
     return _cached(str(stem), js.stat().st_mtime)
 
 
+def checked_features(record: Any, net: TrainedNetwork,
+                     given: Sequence[float] = ()) -> tuple[RecordFeatures, np.ndarray, list[str]]:
+    """The record's features for ``net``, checked: the record (:data:`REQUIREMENTS`), its
+    well against the network's training domain, and the features against their training range.
+
+    Returns ``(features, row, outside)``: the row ``net.predict`` takes (the features, then
+    ``given``) and the names of the features outside the training min..max (within
+    :data:`EXTRAPOLATION_MARGIN`).
+
+    Raises
+    ------
+    EstimationError
+        As :func:`estimate` says.
+    """
+    check_record(record, REQUIREMENTS)
+    domain = model_domain(net.info)
+    if domain is not None:
+        diffs = domain.differences(record.parameter)
+        if diffs:
+            more = f" (and {len(diffs) - 3} more)" if len(diffs) > 3 else ""
+            raise EstimationError(
+                f"the network {net.info.get('model_path', '(in memory)')} was trained on another "
+                f"well: {'; '.join(diffs[:3])}{more}; train one for this well: python -m harness "
+                f"ml-study --well WELL.toml --out DIR --ship, then --ml-model DIR")
+    feats = record_features(record)
+    x = np.concatenate([feats.as_array(), np.asarray(given, dtype=float)])
+    names = tuple(FEATURE_NAMES) + tuple(net.given)
+    rng = net.info.get("feature_range", {})
+    outside: list[str] = []
+    if rng:
+        lo, hi = np.asarray(rng["min"]), np.asarray(rng["max"])
+        tol = 1e-9 * np.maximum(1.0, np.abs(hi))
+        outside = [n for n, v, a, b, t in zip(names, x, lo, hi, tol)
+                   if v < a - t or v > b + t]
+        # far outside what it was trained on the network's answer is an extrapolation with
+        # nothing to bound it (random numbers gave mu_s 0.92, mu_k 0.56): refuse
+        margin = EXTRAPOLATION_MARGIN * (hi - lo) + 1e-6 * np.maximum(1.0, np.abs(hi))
+        far = [f"{n} = {v:.4g} (trained on {a:.4g} to {b:.4g})"
+               for n, v, a, b, m in zip(names, x, lo, hi, margin)
+               if not (a - m <= v <= b + m)]
+        if far:
+            raise EstimationError(
+                f"the record's features lie outside the training range of the network "
+                f"{net.info.get('model_path', '(in memory)')} by more than "
+                f"{EXTRAPOLATION_MARGIN:.0%} of it: {'; '.join(far[:3])}; the network would "
+                "extrapolate (is this a record of the well and set-point it was trained on?)")
+    return feats, x, outside
+
+
 def estimate(record: Any, model: TrainedNetwork | str | os.PathLike | None = None,
              calibration: IntervalCalibration | None = None) -> FrictionEstimate:
     """Estimate mu_s and mu_k of a record from the spectrum of its motor torque.
@@ -137,43 +186,20 @@ def estimate(record: Any, model: TrainedNetwork | str | os.PathLike | None = Non
         network's training domain: a network knows only the well it was trained on.
     """
     t0 = time.perf_counter()
-    check_record(record, REQUIREMENTS)
     net = get_model(model)
+    if net.given or tuple(net.targets) != ("mu_s", "mu_k"):
+        raise EstimationError(
+            f"the network {net.info.get('model_path', '(in memory)')} predicts "
+            f"{', '.join(net.targets)} given {', '.join(net.given) or 'nothing'}: the ML "
+            "estimator needs one that predicts mu_s and mu_k from the features alone (a network "
+            "given mu_k is the hybrid estimator's, get_estimator('hybrid'))")
+    feats, x, outside = checked_features(record, net)
     domain = model_domain(net.info)
-    if domain is not None:
-        diffs = domain.differences(record.parameter)
-        if diffs:
-            more = f" (and {len(diffs) - 3} more)" if len(diffs) > 3 else ""
-            raise EstimationError(
-                f"the network {net.info.get('model_path', '(in memory)')} was trained on another "
-                f"well: {'; '.join(diffs[:3])}{more}; train one for this well: python -m harness "
-                f"ml-study --well WELL.toml --out DIR --ship, then --ml-model DIR")
     cal = calibration if calibration is not None else calibration_of(net)
-    feats = record_features(record)
-    x = feats.as_array()
     try:
         mu_s, mu_k = (float(v) for v in net.predict(x)[0])
     except ValueError as exc:
         raise EstimationError(f"features cannot enter the network: {exc}") from exc
-    rng = net.info.get("feature_range", {})
-    outside: list[str] = []
-    if rng:
-        lo, hi = np.asarray(rng["min"]), np.asarray(rng["max"])
-        tol = 1e-9 * np.maximum(1.0, np.abs(hi))
-        outside = [n for n, v, a, b, t in zip(FEATURE_NAMES, x, lo, hi, tol)
-                   if v < a - t or v > b + t]
-        # far outside what it was trained on the network's answer is an extrapolation with
-        # nothing to bound it (random numbers gave mu_s 0.92, mu_k 0.56): refuse
-        margin = EXTRAPOLATION_MARGIN * (hi - lo) + 1e-6 * np.maximum(1.0, np.abs(hi))
-        far = [f"{n} = {v:.4g} (trained on {a:.4g} to {b:.4g})"
-               for n, v, a, b, m in zip(FEATURE_NAMES, x, lo, hi, margin)
-               if not (a - m <= v <= b + m)]
-        if far:
-            raise EstimationError(
-                f"the record's features lie outside the training range of the network "
-                f"{net.info.get('model_path', '(in memory)')} by more than "
-                f"{EXTRAPOLATION_MARGIN:.0%} of it: {'; '.join(far[:3])}; the network would "
-                "extrapolate (is this a record of the well and set-point it was trained on?)")
     spec = net.info.get("dataset", {}).get("spec", {})
     osc = torque_oscillation(record.time, record.tau_m, FEATURE_DEFINITION["t_start_s"])
     estimates: dict[str, float | None] = {"mu_s": mu_s, "mu_k": mu_k}

@@ -65,7 +65,8 @@ def save_model(model: TrainedNetwork, path: str | os.PathLike) -> tuple[Path, Pa
         "inputs": list(model.inputs),
         "log_features": list(LOG_FEATURES),
         "feature_definition": FEATURE_DEFINITION,
-        "targets": list(TARGET_NAMES),
+        "given": list(model.given),
+        "targets": list(model.targets),
         "architecture": model.architecture.to_dict(),
         "activation": "sigmoid (hidden layers), linear output",
         "train_config": model.config.to_dict(),
@@ -101,7 +102,9 @@ def load_model(path: str | os.PathLike) -> TrainedNetwork:
     with np.load(io.BytesIO(data), allow_pickle=False) as z:
         arrays = {k: z[k] for k in z.files}
     arch = Architecture.from_dict(doc["architecture"])
-    net = build_mlp(len(inputs), len(TARGET_NAMES), arch.hidden)
+    given = tuple(doc.get("given", ()))
+    targets = tuple(doc.get("targets", TARGET_NAMES))
+    net = build_mlp(len(inputs) + len(given), len(targets), arch.hidden)
     linears = [m for m in net if isinstance(m, torch.nn.Linear)]
     with torch.no_grad():
         for i, lin in enumerate(linears):
@@ -116,7 +119,7 @@ def load_model(path: str | os.PathLike) -> TrainedNetwork:
         architecture=arch, config=TrainConfig(**doc["train_config"]),
         x_scaler=Scaler(arrays["x_mean"], arrays["x_std"]),
         y_scaler=Scaler(arrays["y_mean"], arrays["y_std"]), net=net,
-        inputs=inputs, train_loss=float(doc["train_loss"]),
+        inputs=inputs, given=given, targets=targets, train_loss=float(doc["train_loss"]),
         train_time=float(doc.get("train_time_s", 0.0)), info=doc.get("info", {}),
     )
     model.info = {**model.info, "model_path": str(stem)}

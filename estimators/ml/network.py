@@ -5,7 +5,10 @@
   enter as their natural logarithm (:data:`LOG_FEATURES`; torque amplitudes vary over more
   than a decade), then every input is standardised (mean and standard deviation of the
   training set; a constant input, e.g. the bit depth of a fixed-depth dataset, gets std 1).
-- Outputs: (mu_s, mu_k), standardised the same way; the loss is the mean squared error of the
+- Given inputs (``given``, default none): further columns after the features, taken as they
+  are (no logarithm) and standardised too: the hybrid estimator's network takes mu_k as one
+  (trained for mu_s with mu_k known, docs/hybrid.md).
+- Outputs: ``targets`` (default (mu_s, mu_k)), standardised the same way; the loss is the mean squared error of the
   standardised outputs (both targets weigh the same).
 - Layers: ``Linear -> Sigmoid`` per hidden layer, then a linear output layer; float64.
 - Training: full-batch Adam with a constant learning rate and L2 weight decay (torch's Adam
@@ -107,11 +110,19 @@ class Scaler:
         return z * self.std + self.mean
 
 
-def input_transform(x: np.ndarray, inputs: Sequence[str] = DEFAULT_INPUTS) -> np.ndarray:
-    """Feature rows (all :data:`FEATURE_NAMES`) -> network inputs before standardisation:
-    the ``inputs`` columns, with the log of :data:`LOG_FEATURES`."""
-    x = np.asarray(x, dtype=float).reshape(-1, len(FEATURE_NAMES))
-    x = x[:, [FEATURE_NAMES.index(n) for n in inputs]].copy()
+def input_transform(x: np.ndarray, inputs: Sequence[str] = DEFAULT_INPUTS,
+                    given: Sequence[str] = ()) -> np.ndarray:
+    """Feature rows (all :data:`FEATURE_NAMES`, then one column per ``given`` name) -> network
+    inputs before standardisation: the ``inputs`` columns, with the log of
+    :data:`LOG_FEATURES`, then the given columns as they are."""
+    width = len(FEATURE_NAMES) + len(given)
+    x = np.asarray(x, dtype=float)
+    if x.size % width:
+        raise ValueError(f"rows of {width} values expected ({len(FEATURE_NAMES)} features"
+                         f"{' and ' + ', '.join(given) if given else ''}), got shape {x.shape}")
+    x = x.reshape(-1, width)
+    cols = [FEATURE_NAMES.index(n) for n in inputs] + list(range(len(FEATURE_NAMES), width))
+    x = x[:, cols].copy()
     for j, name in enumerate(inputs):
         if name in LOG_FEATURES:
             if np.any(x[:, j] <= 0):
@@ -133,7 +144,7 @@ def build_mlp(n_in: int, n_out: int, hidden: Sequence[int]) -> torch.nn.Sequenti
 
 @dataclass
 class TrainedNetwork:
-    """A trained network with its scalers: features in, (mu_s, mu_k) out.
+    """A trained network with its scalers: features (and any given values) in, targets out.
 
     Attributes
     ----------
@@ -145,6 +156,10 @@ class TrainedNetwork:
         The MLP (standardised in, standardised out).
     inputs : tuple of str
         The features the network takes, in order (a subset of FEATURE_NAMES).
+    given : tuple of str
+        Values the caller gives after the features (e.g. ``("mu_k",)``), in order.
+    targets : tuple of str
+        What it predicts, in order (default (mu_s, mu_k)).
     train_loss : float
         Final training loss (mean squared standardised error).
     train_time : float
@@ -159,14 +174,16 @@ class TrainedNetwork:
     y_scaler: Scaler
     net: torch.nn.Sequential
     inputs: tuple[str, ...] = DEFAULT_INPUTS
+    given: tuple[str, ...] = ()
+    targets: tuple[str, ...] = TARGET_NAMES
     train_loss: float = float("nan")
     train_time: float = 0.0
     info: dict[str, Any] = field(default_factory=dict)
 
     def predict(self, x: np.ndarray) -> np.ndarray:
-        """(mu_s, mu_k) per row of features ``x`` (all FEATURE_NAMES, shape (n, 7) or (7,))
-        -> shape (n, 2)."""
-        z = self.x_scaler.transform(input_transform(x, self.inputs))
+        """The targets per row of ``x`` (all FEATURE_NAMES, then the ``given`` values; shape
+        (n, 7 + len(given)) or one row) -> shape (n, len(targets))."""
+        z = self.x_scaler.transform(input_transform(x, self.inputs, self.given))
         with torch.no_grad():
             out = self.net(torch.as_tensor(z, dtype=DTYPE)).numpy()
         return self.y_scaler.inverse(out)
@@ -174,11 +191,13 @@ class TrainedNetwork:
 
 def fit(x: np.ndarray, y: np.ndarray, architecture: Architecture,
         config: TrainConfig = TrainConfig(),
-        inputs: Sequence[str] = DEFAULT_INPUTS) -> TrainedNetwork:
-    """Train a network on feature rows ``x`` (n, 7: all FEATURE_NAMES) and targets ``y``
-    (n, 2: mu_s, mu_k), using the ``inputs`` columns (see the module docstring)."""
+        inputs: Sequence[str] = DEFAULT_INPUTS, given: Sequence[str] = (),
+        targets: Sequence[str] = TARGET_NAMES) -> TrainedNetwork:
+    """Train a network on rows ``x`` (n, 7 + len(given): all FEATURE_NAMES, then the given
+    values) and targets ``y`` (n, len(targets)), using the ``inputs`` features (see the module
+    docstring)."""
     x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float).reshape(-1, len(TARGET_NAMES))
+    y = np.asarray(y, dtype=float).reshape(-1, len(targets))
     if x.shape[0] != y.shape[0] or x.shape[0] < 2:
         raise ValueError(f"need matching rows of x {x.shape} and y {y.shape} (at least 2)")
     t0 = time.perf_counter()
@@ -186,7 +205,7 @@ def fit(x: np.ndarray, y: np.ndarray, architecture: Architecture,
     unknown = [n for n in inputs if n not in FEATURE_NAMES]
     if unknown or not inputs:
         raise ValueError(f"inputs {unknown or inputs} are not features {FEATURE_NAMES}")
-    xin = input_transform(x, inputs)
+    xin = input_transform(x, inputs, given)
     xs, ys = Scaler.fit(xin), Scaler.fit(y)
     xt = torch.as_tensor(xs.transform(xin), dtype=DTYPE)
     yt = torch.as_tensor(ys.transform(y), dtype=DTYPE)
@@ -195,7 +214,7 @@ def fit(x: np.ndarray, y: np.ndarray, architecture: Architecture,
     try:
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(config.seed)
-            net = build_mlp(len(inputs), y.shape[1], architecture.hidden)
+            net = build_mlp(len(inputs) + len(given), y.shape[1], architecture.hidden)
         opt = torch.optim.Adam(net.parameters(), lr=config.lr,
                                weight_decay=architecture.weight_decay)
         loss_fn = torch.nn.MSELoss()
@@ -210,51 +229,63 @@ def fit(x: np.ndarray, y: np.ndarray, architecture: Architecture,
     finally:
         torch.set_num_threads(threads)
     net.eval()
-    return TrainedNetwork(architecture, config, xs, ys, net, inputs, final,
-                          time.perf_counter() - t0)
+    return TrainedNetwork(architecture, config, xs, ys, net, inputs, tuple(given),
+                          tuple(targets), final, time.perf_counter() - t0)
 
 
 @dataclass(frozen=True)
 class Metrics:
-    """Regression metrics per target (mu_s, mu_k).
+    """Regression metrics per target (default mu_s, mu_k).
 
     Attributes
     ----------
     n : int
         Number of points.
-    r2 : (float, float)
+    r2 : tuple of float
         Coefficient of determination 1 - SS_res/SS_tot per target [-] (nan for n < 2).
-    mae : (float, float)
+    mae : tuple of float
         Mean absolute error per target [-].
-    rmse : (float, float)
+    rmse : tuple of float
         Root mean squared error per target [-].
+    targets : tuple of str
+        The targets, in the order of the tuples.
     """
 
     n: int
-    r2: tuple[float, float]
-    mae: tuple[float, float]
-    rmse: tuple[float, float]
+    r2: tuple[float, ...]
+    mae: tuple[float, ...]
+    rmse: tuple[float, ...]
+    targets: tuple[str, ...] = TARGET_NAMES
+
+    def of(self, target: str) -> tuple[float, float]:
+        """(R^2, MAE) of ``target``; nan, nan if it is not one of the targets."""
+        if target not in self.targets:
+            return float("nan"), float("nan")
+        j = self.targets.index(target)
+        return self.r2[j], self.mae[j]
 
     def to_dict(self) -> dict[str, Any]:
-        return {"n": self.n, **{f"r2_{t}": self.r2[i] for i, t in enumerate(TARGET_NAMES)},
-                **{f"mae_{t}": self.mae[i] for i, t in enumerate(TARGET_NAMES)},
-                **{f"rmse_{t}": self.rmse[i] for i, t in enumerate(TARGET_NAMES)}}
+        return {"n": self.n, **{f"r2_{t}": self.r2[i] for i, t in enumerate(self.targets)},
+                **{f"mae_{t}": self.mae[i] for i, t in enumerate(self.targets)},
+                **{f"rmse_{t}": self.rmse[i] for i, t in enumerate(self.targets)}}
 
 
-def metrics(y_true: np.ndarray, y_pred: np.ndarray) -> Metrics:
+def metrics(y_true: np.ndarray, y_pred: np.ndarray,
+            targets: Sequence[str] = TARGET_NAMES) -> Metrics:
     """R^2, MAE and RMSE per target column."""
-    yt = np.asarray(y_true, dtype=float).reshape(-1, 2)
-    yp = np.asarray(y_pred, dtype=float).reshape(-1, 2)
+    k = len(targets)
+    yt = np.asarray(y_true, dtype=float).reshape(-1, k)
+    yp = np.asarray(y_pred, dtype=float).reshape(-1, k)
     n = yt.shape[0]
     err = yp - yt
     if n == 0:
-        nan2 = (float("nan"), float("nan"))
-        return Metrics(0, nan2, nan2, nan2)
+        nans = (float("nan"),) * k
+        return Metrics(0, nans, nans, nans, tuple(targets))
     ss_res = np.sum(err**2, axis=0)
     ss_tot = np.sum((yt - yt.mean(axis=0)) ** 2, axis=0)
     r2 = np.where(ss_tot > 0, 1.0 - ss_res / np.where(ss_tot > 0, ss_tot, 1.0), np.nan) if n > 1 \
-        else np.array([np.nan, np.nan])
+        else np.full(k, np.nan)
     mae = np.mean(np.abs(err), axis=0)
     rmse = np.sqrt(np.mean(err**2, axis=0))
-    return Metrics(n, (float(r2[0]), float(r2[1])), (float(mae[0]), float(mae[1])),
-                   (float(rmse[0]), float(rmse[1])))
+    return Metrics(n, tuple(map(float, r2)), tuple(map(float, mae)), tuple(map(float, rmse)),
+                   tuple(targets))

@@ -45,7 +45,8 @@ class CvRow:
     loss_std : float
         Its standard deviation over the folds [-].
     r2_mu_s, r2_mu_k, mae_mu_s, mae_mu_k : float
-        Mean validation R^2 [-] and MAE [-] per target.
+        Mean validation R^2 [-] and MAE [-] per target (nan for one the network does not
+        predict, e.g. mu_k of the hybrid's network, which is given mu_k).
     fit_time : float
         Mean wall time of one fit [s].
     """
@@ -79,7 +80,7 @@ class CvResult:
 
     def to_dict(self) -> dict[str, Any]:
         return {"k": self.k, "fold_seed": self.fold_seed, "config": self.config.to_dict(),
-                "criterion": "lowest mean validation loss (standardised MSE over mu_s, mu_k)",
+                "criterion": "lowest mean validation loss (standardised MSE over the targets)",
                 "chosen": self.chosen.to_dict(), "table": [r.to_dict() for r in self.rows]}
 
     def markdown(self) -> str:
@@ -112,10 +113,12 @@ def cross_validate(x: np.ndarray, y: np.ndarray,
                    config: TrainConfig = TrainConfig(), k: int = 5, fold_seed: int = 0,
                    groups: Sequence[str] | None = None,
                    progress: Callable[[str], None] | None = None,
-                   inputs: Sequence[str] = DEFAULT_INPUTS) -> CvResult:
-    """k-fold CV of each candidate; see the module docstring."""
+                   inputs: Sequence[str] = DEFAULT_INPUTS, given: Sequence[str] = (),
+                   targets: Sequence[str] = TARGET_NAMES) -> CvResult:
+    """k-fold CV of each candidate; see the module docstring (``given`` and ``targets`` as in
+    :func:`~estimators.ml.network.fit`)."""
     x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
+    y = np.asarray(y, dtype=float).reshape(x.shape[0], len(targets))
     folds = kfold_indices(x.shape[0], k, fold_seed, groups)
     rows: list[CvRow] = []
     held_out: dict[Architecture, np.ndarray] = {}
@@ -124,14 +127,14 @@ def cross_validate(x: np.ndarray, y: np.ndarray,
         held_out[arch] = np.empty_like(y)
         for val in folds:
             train = np.setdiff1d(np.arange(x.shape[0]), val)
-            net = fit(x[train], y[train], arch, config, inputs)
+            net = fit(x[train], y[train], arch, config, inputs, given, targets)
             pred = net.predict(x[val])
             held_out[arch][val] = pred
             z_err = (pred - y[val]) / net.y_scaler.std
             losses.append(float(np.mean(z_err**2)))
-            m = metrics(y[val], pred)
-            r2s.append(m.r2)
-            maes.append(m.mae)
+            m = metrics(y[val], pred, targets)
+            r2s.append([m.of(t)[0] for t in TARGET_NAMES])
+            maes.append([m.of(t)[1] for t in TARGET_NAMES])
             times.append(net.train_time)
         r2 = np.mean(r2s, axis=0)
         mae = np.mean(maes, axis=0)
@@ -159,28 +162,30 @@ def train_model(x: np.ndarray, y: np.ndarray, *,
                 config: TrainConfig = TrainConfig(), k: int = 5, fold_seed: int = 0,
                 groups: Sequence[str] | None = None, provenance: dict[str, Any] | None = None,
                 progress: Callable[[str], None] | None = None,
-                inputs: Sequence[str] = DEFAULT_INPUTS) -> TrainedNetwork:
+                inputs: Sequence[str] = DEFAULT_INPUTS, given: Sequence[str] = (),
+                targets: Sequence[str] = TARGET_NAMES) -> TrainedNetwork:
     """Choose the architecture by k-fold CV, refit it on all rows, attach the CV table.
 
     ``provenance`` (the dataset's spec, counts, FMU GUID ...) is stored in ``model.info``.
     """
     t0 = time.perf_counter()
-    cv = cross_validate(x, y, candidates, config, k, fold_seed, groups, progress, inputs)
+    cv = cross_validate(x, y, candidates, config, k, fold_seed, groups, progress, inputs, given,
+                        targets)
     cv_time = time.perf_counter() - t0
-    model = fit(x, y, cv.chosen, config, inputs)
+    model = fit(x, y, cv.chosen, config, inputs, given, targets)
     pred = model.predict(x)
     model.info = {
         "cv": cv.to_dict(),
         "cv_time_s": cv_time,
         "train_rows": int(x.shape[0]),
-        "train_metrics": metrics(y, pred).to_dict(),
+        "train_metrics": metrics(y, pred, targets).to_dict(),
         "feature_range": {"min": np.min(x, axis=0).tolist(), "max": np.max(x, axis=0).tolist()},
         "dataset": provenance or {},
     }
     assert cv.held_out is not None
-    errors = np.asarray(y, dtype=float) - cv.held_out
+    errors = np.asarray(y, dtype=float).reshape(cv.held_out.shape) - cv.held_out
     model.info["intervals"] = IntervalCalibration.fit(
-        "ml", {n: errors[:, j] for j, n in enumerate(TARGET_NAMES)},
+        "ml", {n: errors[:, j] for j, n in enumerate(targets)},
         provenance={"source": f"the {k}-fold cross-validation's held-out predictions of the "
                               f"chosen architecture ({x.shape[0]} training rows)"}).to_dict()
     return model
