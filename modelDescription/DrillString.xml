@@ -86,6 +86,9 @@
       <Enumeration>
         <Item name="pi" value="0" description="PI speed controller on the filtered omega_sp"/>
         <Item name="torqueInput" value="1" description="Motor torque from the input tau_m_in"/>
+        <Item name="softTorque" value="2" description="PI speed controller whose reference is lowered by the surface torque band-passed around the stick-slip frequency over softTorqueImpedance: the top drive absorbs torsional waves near that frequency"/>
+        <Item name="zTorque" value="3" description="PI speed controller whose reference is lowered by the high-passed surface torque over zTorqueImpedance: the top drive answers the string with the pipe's characteristic impedance, a wave absorber"/>
+        <Item name="switching" value="4" description="Paper section VI-B: pi (stage 1, breaks the string free) until every node rotates faster than omega_c, then zTorque (stage 2: constant mu_k disturbance, the waves absorbed); controlStage tells which"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -367,7 +370,7 @@
     </ScalarVariable>
     <!-- 54 -->
     <ScalarVariable name="controlMode" valueReference="124" causality="parameter" variability="fixed"
-      description="pi: the PI controller drives the top drive to omega_sp; torqueInput: the motor torque is tau_m_in">
+      description="pi: the PI controller drives the top drive to omega_sp; torqueInput: the motor torque is tau_m_in; softTorque, zTorque: stick-slip mitigation by torque feedback into the PI's reference; switching: pi until the whole string is kinetic, then zTorque">
       <Enumeration declaredType="ControlMode" start="0"/>
     </ScalarVariable>
     <!-- 55 -->
@@ -495,6 +498,51 @@
       description="Measured depth of the grid node probe 3 reads">
       <Real unit="m"/>
     </ScalarVariable>
+    <!-- 80 -->
+    <ScalarVariable name="zTorqueImpedance" valueReference="125" causality="parameter" variability="fixed"
+      description="zTorque and switching stage 2: the top drive's speed reference is lowered by the high-passed surface torque over this impedance (admittance 1/Z); 0 = the drill pipe's characteristic impedance J*sqrt(G*rho) (see pipeImpedance)">
+      <Real unit="N.m.s/rad" min="0.0" max="1000000000000.0" start="0.0"/>
+    </ScalarVariable>
+    <!-- 81 -->
+    <ScalarVariable name="zTorqueCutoff" valueReference="126" causality="parameter" variability="fixed"
+      description="zTorque and switching stage 2: corner of the first-order high-pass on the surface torque fed back (below it the PI holds the mean speed); 0 = a quarter of the string's lowest torsional mode (see torsionalModeFrequency)">
+      <Real unit="rad/s" min="0.0" max="1000.0" start="0.0"/>
+    </ScalarVariable>
+    <!-- 82 -->
+    <ScalarVariable name="softTorqueImpedance" valueReference="127" causality="parameter" variability="fixed"
+      description="softTorque: the speed reference is lowered by the band-passed surface torque over this impedance; 0 = the drill pipe's characteristic impedance (see pipeImpedance)">
+      <Real unit="N.m.s/rad" min="0.0" max="1000000000000.0" start="0.0"/>
+    </ScalarVariable>
+    <!-- 83 -->
+    <ScalarVariable name="softTorqueFrequency" valueReference="128" causality="parameter" variability="fixed"
+      description="softTorque: centre of the band-pass on the surface torque; 0 = the string's lowest torsional mode with the top held (see torsionalModeFrequency)">
+      <Real unit="rad/s" min="0.0" max="1000.0" start="0.0"/>
+    </ScalarVariable>
+    <!-- 84 -->
+    <ScalarVariable name="softTorqueDamping" valueReference="129" causality="parameter" variability="fixed"
+      description="softTorque: relative damping of the second-order band-pass 2*d*w0*s/(s^2 + 2*d*w0*s + w0^2) (gain 1 at its centre w0)">
+      <Real min="0.0" max="100.0" start="1.0"/>
+    </ScalarVariable>
+    <!-- 85 -->
+    <ScalarVariable name="controlStage" valueReference="307" causality="output" variability="discrete"
+      description="controlMode = switching: 1 while breaking free (pi), 2 while every node rotates faster than omega_c (zTorque); 0 in the other modes (a Real, as every output: importers and the harness sample it alike)">
+      <Real/>
+    </ScalarVariable>
+    <!-- 86 -->
+    <ScalarVariable name="stageSwitches" valueReference="308" causality="output" variability="discrete"
+      description="controlMode = switching: number of stage changes so far (odd while in stage 2)">
+      <Real/>
+    </ScalarVariable>
+    <!-- 87 -->
+    <ScalarVariable name="pipeImpedance" valueReference="404" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="Characteristic torsional impedance of the top section (the drill pipe), J*sqrt(G*rho)">
+      <Real unit="N.m.s/rad"/>
+    </ScalarVariable>
+    <!-- 88 -->
+    <ScalarVariable name="torsionalModeFrequency" valueReference="405" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="Lowest torsional natural frequency of the string with the top held and the bit free">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -512,6 +560,8 @@
       <Unknown index="70" dependencies=""/>
       <Unknown index="71" dependencies=""/>
       <Unknown index="72" dependencies=""/>
+      <Unknown index="85" dependencies=""/>
+      <Unknown index="86" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="60"/>
@@ -534,6 +584,10 @@
       <Unknown index="77"/>
       <Unknown index="78"/>
       <Unknown index="79"/>
+      <Unknown index="85"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
+      <Unknown index="88"/>
     </InitialUnknowns>
   </ModelStructure>
 

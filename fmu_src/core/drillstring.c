@@ -320,8 +320,10 @@ static inline double apply_source(double w, double fric, double mu_s, double mu_
 static inline void tally(double w_free, double fric, double weight, double mu_s, double omega_c,
                          double damp, DsStepStats *st)
 {
-    double aw = fabs(w_free * damp);
+    const double wd = w_free * damp;
+    double aw = fabs(wd);
     st->min_abs_omega = aw < st->min_abs_omega ? aw : st->min_abs_omega;
+    st->min_omega = wd < st->min_omega ? wd : st->min_omega;
     if (aw > omega_c) st->kinetic_weight += weight;
     else if (aw > mu_s * fric) st->static_weight += weight;
 }
@@ -348,7 +350,7 @@ static inline void step_impl(DsString *s, double omega_top, const DsInjection *i
     const double *restrict Ao = s->a[par ^ 1];
     const double *restrict Bo = s->b[par ^ 1];
     if (with_stats) {
-        st->min_abs_omega = INFINITY;
+        st->min_abs_omega = st->min_omega = INFINITY;
         st->kinetic_weight = st->static_weight = 0.0;
     }
 
@@ -435,6 +437,7 @@ void ds_string_set_friction(DsString *s, double mu_s, double mu_k)
 /* ---------------------------------------------------------------- queries */
 
 double ds_string_dt(const DsString *s) { return s->dt; }
+double ds_string_omega_c(const DsString *s) { return s->omega_c; }
 long ds_string_steps_taken(const DsString *s) { return s->step; }
 int ds_string_n_nodes(const DsString *s) { return s->n_nodes; }
 int ds_string_n_sections(const DsString *s) { return s->n_sec; }

@@ -90,6 +90,8 @@ void ds_string_step(DsString *s, double omega_top, const DsInjection *inj);
  * there does mu_s change anything). */
 typedef struct DsStepStats {
     double min_abs_omega;
+    double min_omega;       /* signed minimum of the same speeds (the branch the friction law
+                             * took: kinetic everywhere when it exceeds omega_c) */
     double kinetic_weight;
     double static_weight;
 } DsStepStats;
@@ -105,6 +107,7 @@ double ds_string_coulomb_scale(const DsString *s);
 void ds_string_set_friction(DsString *s, double mu_s, double mu_k);
 
 double ds_string_dt(const DsString *s);
+double ds_string_omega_c(const DsString *s);
 long ds_string_steps_taken(const DsString *s);
 int ds_string_n_nodes(const DsString *s);
 const DsSectionGrid *ds_string_section(const DsString *s, int k);

@@ -23,9 +23,24 @@ double ds_topdrive_pi_torque(const DsTopDrive *td, double omega_sp)
     return td->cfg.kp * err + td->cfg.ki * td->integ;
 }
 
+double ds_topdrive_pi_torque_ref(const DsTopDrive *td, double omega_sp, double offset)
+{
+    double err = (ds_topdrive_setpoint(td, omega_sp) + offset) - td->omega;
+    return td->cfg.kp * err + td->cfg.ki * td->integ;
+}
+
 void ds_topdrive_advance(DsTopDrive *td, double omega_sp, double tau_m, double tau_surface)
 {
     double err = ds_topdrive_setpoint(td, omega_sp) - td->omega;
+    td->omega += td->dt * (tau_m - tau_surface) / td->cfg.J;
+    td->integ += td->dt * err;
+    td->sp_filt += (omega_sp - td->sp_filt) * td->filt_coef;
+}
+
+void ds_topdrive_advance_ref(DsTopDrive *td, double omega_sp, double offset, double tau_m,
+                             double tau_surface)
+{
+    double err = (ds_topdrive_setpoint(td, omega_sp) + offset) - td->omega;
     td->omega += td->dt * (tau_m - tau_surface) / td->cfg.J;
     td->integ += td->dt * err;
     td->sp_filt += (omega_sp - td->sp_filt) * td->filt_coef;

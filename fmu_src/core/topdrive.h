@@ -32,4 +32,11 @@ double ds_topdrive_pi_torque(const DsTopDrive *td, double omega_sp);
  * the set-point filter. tau_surface is the string's torque at the top, held over the step. */
 void ds_topdrive_advance(DsTopDrive *td, double omega_sp, double tau_m, double tau_surface);
 
+/* The same two with the PI's reference shifted by offset [rad/s] (reference = set-point +
+ * offset): the torque-feedback modes lower the reference by the filtered surface torque over
+ * an impedance. */
+double ds_topdrive_pi_torque_ref(const DsTopDrive *td, double omega_sp, double offset);
+void ds_topdrive_advance_ref(DsTopDrive *td, double omega_sp, double offset, double tau_m,
+                             double tau_surface);
+
 #endif

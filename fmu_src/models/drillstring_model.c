@@ -27,7 +27,11 @@ static int build(void *mp, DsStringConfig *cfg, const void *vp, const FmuEnv *en
     m->string = ds_string_create(cfg, &m->base.survey, &m->base.al, err, errlen);
     if (!m->string) return -1;
     const DsTopDriveConfig td = {v->J_TD, v->kp, v->ki, v->setpointTimeConstant};
-    if (ds_rig_init(&m->rig, m->string, &td, (DsControlMode)v->controlMode, err, errlen) != 0)
+    const DsMitigationConfig mit = {v->zTorqueImpedance, v->zTorqueCutoff,
+                                    v->softTorqueImpedance, v->softTorqueFrequency,
+                                    v->softTorqueDamping};
+    if (ds_rig_init(&m->rig, m->string, &td, (DsControlMode)v->controlMode, &mit, err,
+                    errlen) != 0)
         return -1;
     const double fractions[N_PROBES] = {v->probe_1_fraction, v->probe_2_fraction,
                                         v->probe_3_fraction};
@@ -68,12 +72,17 @@ static void outputs(const void *mp, void *vp)
         *p_md[k] = ds_string_node_md(s, m->probe_node[k]);
     }
     model_grid_facts(s, &v->solverStep, &v->nNodes, &v->stringLengthModel, &v->travelTime);
+    v->controlStage = (double)m->rig.stage;
+    v->stageSwitches = (double)m->rig.switches;
+    v->pipeImpedance = m->rig.zeta_top;
+    v->torsionalModeFrequency = m->rig.mode_freq;
 }
 
-/* dynamic state: string invariants + top drive + last motor torque */
+/* dynamic state: string invariants + the rig's (top drive, last motor torque, the feedback
+ * filters and the switching stage) */
 static size_t state_size(const void *mp)
 {
-    return ds_string_state_size(((const Model *)mp)->string) + sizeof(DsTopDrive) + sizeof(double);
+    return ds_string_state_size(((const Model *)mp)->string) + ds_rig_state_size();
 }
 
 static void state_save(const void *mp, void *buf)
@@ -81,10 +90,7 @@ static void state_save(const void *mp, void *buf)
     const Model *m = mp;
     unsigned char *p = buf;
     ds_string_state_save(m->string, p);
-    p += ds_string_state_size(m->string);
-    memcpy(p, &m->rig.td, sizeof(DsTopDrive));
-    p += sizeof(DsTopDrive);
-    memcpy(p, &m->rig.tau_m, sizeof(double));
+    ds_rig_state_save(&m->rig, p + ds_string_state_size(m->string));
 }
 
 static void state_load(void *mp, const void *buf)
@@ -92,10 +98,7 @@ static void state_load(void *mp, const void *buf)
     Model *m = mp;
     const unsigned char *p = buf;
     ds_string_state_load(m->string, p);
-    p += ds_string_state_size(m->string);
-    memcpy(&m->rig.td, p, sizeof(DsTopDrive));
-    p += sizeof(DsTopDrive);
-    memcpy(&m->rig.tau_m, p, sizeof(double));
+    ds_rig_state_load(&m->rig, p + ds_string_state_size(m->string));
 }
 
 static void release(void *mp)

@@ -194,7 +194,7 @@ static void test_topdrive_energy(void)
 
     char err[512];
     DsRig rig;
-    int rc = ds_rig_init(&rig, s2, &tdc, DS_CONTROL_TORQUE_INPUT, err, sizeof err);
+    int rc = ds_rig_init(&rig, s2, &tdc, DS_CONTROL_TORQUE_INPUT, NULL, err, sizeof err);
     check(rc == 0, "ds_rig_init in torque-input mode with kp = ki = 0 accepts J_TD = %g (%s)",
           J, rc == 0 ? "ok" : err);
     rig.td.omega = w_init;

@@ -58,7 +58,7 @@ static void plant_make(Plant *p, double mu_s, double mu_k)
     DsStringConfig c = ref_string_config(mu_s, mu_k);
     p->s = ds_string_create(&c, &p->sv, &AL, err, sizeof err);
     const DsTopDriveConfig td = {2900.0, 38000.0, 100000.0, 1.0};
-    if (!p->s || ds_rig_init(&p->rig, p->s, &td, DS_CONTROL_PI, err, sizeof err) != 0) {
+    if (!p->s || ds_rig_init(&p->rig, p->s, &td, DS_CONTROL_PI, NULL, err, sizeof err) != 0) {
         fprintf(stderr, "plant: %s\n", err);
         exit(98);
     }
