@@ -164,3 +164,41 @@ def test_switching_reaches_its_second_stage_and_stays(case1):
     # in stage 2 the whole string is kinetic: the Coulomb torque is the constant mu_k one
     assert res["min_omega"][last:].min() > CASES["1"].start_values.get("omega_c", 14 * RPM)
     assert np.all(case1["pi"]["controlStage"] == 0)
+
+
+@pytest.fixture(scope="module")
+def records():
+    import harness
+
+    return {mode: harness.simulate({**CASES["1"].start_values, "controlMode": mode},
+                                   stop_time=120.0)
+            for mode in ("pi", "softTorque", "zTorque", "switching")}
+
+
+@pytest.mark.parametrize("mode", ["pi", "softTorque", "zTorque", "switching"])
+def test_rdf_mu_k_does_not_care_which_controller_ran(records, mode):
+    from estimators import get_estimator
+
+    est = get_estimator("rdf")(records[mode])
+    # noise-free; measured -0.28% (softTorque), +0.12% (pi), -0.01% (zTorque, switching)
+    assert est.mu_k == pytest.approx(CASES["1"].mu_k, rel=0.01), est.mu_k
+
+
+@pytest.mark.parametrize("mode", ["softTorque", "zTorque", "switching"])
+def test_ml_network_trained_under_pi_refuses_a_mitigated_record(records, mode):
+    from estimators import EstimationError, get_estimator
+
+    with pytest.raises(EstimationError, match=f"controlMode = {mode} \\(trained on pi\\)"):
+        get_estimator("ml")(records[mode])
+
+
+def test_ml_domain_checks_the_control_mode_only_when_the_record_gives_it(records):
+    from estimators.ml.domain import TrainingDomain
+
+    dom = TrainingDomain.from_parameter_sets([records["pi"].parameters])
+    assert dom.fixed["controlMode"] == "pi"
+    assert dom.differences(records["pi"].parameters) == []
+    assert dom.differences(records["zTorque"].parameters) == ["controlMode = zTorque (trained on pi)"]
+    # rig data say nothing of the rig's controller: not a difference
+    without = {k: v for k, v in records["zTorque"].parameters.items() if k != "controlMode"}
+    assert dom.differences(without) == []

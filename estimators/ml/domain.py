@@ -28,8 +28,13 @@ from harness.fmu import StartValue
 from harness.model_variables import PLANT_XML, plant_variables
 from harness.well import Survey, well_parameter_names
 
-#: Besides the string and survey: what shapes the motor-torque spectrum of a well.
-DYNAMIC_PARAMETERS = ("omega_c", "k_t", "J_TD", "kp", "ki", "setpointTimeConstant")
+#: Besides the string and survey: what shapes the motor-torque spectrum of a well. The top
+#: drive's control mode among them: a stick-slip mitigation mode (softTorque, zTorque,
+#: switching) changes the spectrum of tau_m or removes the stick-slip (docs/ml.md).
+DYNAMIC_PARAMETERS = ("omega_c", "k_t", "J_TD", "kp", "ki", "setpointTimeConstant",
+                      "controlMode")
+#: Checked only when the record gives them: rig data says nothing of the rig's controller.
+CHECKED_WHEN_GIVEN = ("controlMode",)
 #: Relative tolerance on a fixed parameter; absolute on a survey direction [deg].
 REL_TOL = 1e-6
 SURVEY_TOL_DEG = 0.1
@@ -131,7 +136,8 @@ class TrainingDomain:
             try:
                 have = fetch(n)
             except KeyError:
-                out.append(f"the record does not give {n} (trained with {_fmt(v)}{unit(n)})")
+                if n not in CHECKED_WHEN_GIVEN:
+                    out.append(f"the record does not give {n} (trained with {_fmt(v)}{unit(n)})")
                 continue
             if not _same(have, v):
                 out.append(f"{n} = {_fmt(have)}{unit(n)} (trained on {_fmt(v)}{unit(n)})")

@@ -519,6 +519,129 @@ static void test_validation(void)
     ds_survey_free(&sv, &AL);
 }
 
+/* ---------------------------------------------------------------- control modes */
+
+static void expect_rig_error(const char *what, DsString *s, const DsTopDriveConfig *td,
+                             DsControlMode mode, const DsMitigationConfig *mit, const char *name,
+                             const char *limit)
+{
+    char err[512] = "";
+    DsRig rig;
+    int rc = ds_rig_init(&rig, s, td, mode, mit, err, sizeof err);
+    check(rc != 0 && strstr(err, name) && strstr(err, limit), "%s refused naming %s and '%s' (%s)",
+          what, name, limit, rc != 0 ? err : "accepted");
+}
+
+static void test_control_modes(void)
+{
+    printf("\n== e. control modes: the lowest mode, validation, 30 s of case 1 in each mode\n");
+    DsStringConfig cfg = ref_config();
+    cfg.n_cells = 200;
+    DsSurvey sv;
+    DsString *probe = make_string(&cfg, &sv);
+    const DsTopDriveConfig td = {2900.0, 38000.0, 100000.0, 1.0};
+    const DsMitigationConfig mit = {0.0, 0.0, 0.0, 0.0, 1.0};
+
+    /* a uniform string held at the top, free at the bit: quarter wave, pi*c/(2*L) */
+    {
+        DsStringConfig u = lossless_config();
+        u.n_sections = 1;
+        u.sec[0].length = 2500.0;
+        u.n_cells = 400;
+        DsSurvey usv;
+        DsString *us = make_string(&u, &usv);
+        const DsSectionGrid *g = ds_string_section(us, 0);
+        const double expect = 3.14159265358979323846 * g->c / (2.0 * g->length_model);
+        const double got = ds_string_lowest_mode(us);
+        check(fabs(got - expect) < 1e-9 * expect,
+              "lowest mode of a uniform string = pi*c/(2L) = %.9g rad/s (got %.9g)", expect, got);
+        ds_string_free(us, &AL);
+        ds_survey_free(&usv, &AL);
+    }
+
+    expect_rig_error("softTorque without mitigation settings", probe, &td, DS_CONTROL_SOFT_TORQUE,
+                     NULL, "controlMode", "mitigation");
+    expect_rig_error("controlMode 7", probe, &td, (DsControlMode)7, &mit, "controlMode",
+                     "switching");
+    {
+        DsMitigationConfig b = mit;
+        b.z_impedance = -1.0;
+        expect_rig_error("zTorqueImpedance -1", probe, &td, DS_CONTROL_Z_TORQUE, &b,
+                         "zTorqueImpedance", ">= 0");
+        b = mit;
+        b.z_cutoff = NAN;
+        expect_rig_error("zTorqueCutoff NaN", probe, &td, DS_CONTROL_Z_TORQUE, &b,
+                         "zTorqueCutoff", "not finite");
+        b = mit;
+        b.st_damping = 0.0;
+        expect_rig_error("softTorqueDamping 0", probe, &td, DS_CONTROL_SOFT_TORQUE, &b,
+                         "softTorqueDamping", "> 0");
+        b = mit;
+        b.st_frequency = 1e6;
+        expect_rig_error("softTorqueFrequency 1e6", probe, &td, DS_CONTROL_SOFT_TORQUE, &b,
+                         "softTorqueFrequency", "1/solverStep");
+        b = mit;
+        b.z_impedance = 1.0;
+        expect_rig_error("zTorqueImpedance 1 (too stiff for the explicit coupling)", probe, &td,
+                         DS_CONTROL_Z_TORQUE, &b, "J_TD", "Z_feedback");
+    }
+    ds_string_free(probe, &AL);
+    ds_survey_free(&sv, &AL);
+
+    static const char *names[DS_CONTROL_N_MODES] = {"pi", "torqueInput", "softTorque",
+                                                    "zTorque", "switching"};
+    for (int mode = 0; mode < DS_CONTROL_N_MODES; mode++) {
+        DsString *s = make_string(&cfg, &sv);
+        char err[512];
+        DsRig rig;
+        int rc = ds_rig_init(&rig, s, &td, (DsControlMode)mode, &mit, err, sizeof err);
+        check(rc == 0, "%s: ds_rig_init accepts the defaults (%s)", names[mode],
+              rc == 0 ? "ok" : err);
+        if (rc != 0) {
+            ds_string_free(s, &AL);
+            ds_survey_free(&sv, &AL);
+            continue;
+        }
+        const long n = (long)floor(30.0 / ds_string_dt(s) + 0.5);
+        int finite = 1, stage_ok = 1;
+        size_t size = ds_string_state_size(s) + ds_rig_state_size();
+        unsigned char *blob = malloc(size), *blob2 = malloc(size);
+        double w_saved = 0.0;
+        for (long k = 0; k < n; k++) {
+            ds_rig_step(&rig, 6.283185307179586, 15000.0);
+            if (k == n / 2) {
+                ds_string_state_save(s, blob);
+                ds_rig_state_save(&rig, blob + ds_string_state_size(s));
+            }
+            const double w = ds_string_summary(s).omega_bit;
+            if (!isfinite(w) || !isfinite(rig.td.omega) || !isfinite(rig.tau_m)) finite = 0;
+            if (mode == DS_CONTROL_SWITCHING ? (rig.stage != 1 && rig.stage != 2)
+                                             : rig.stage != 0)
+                stage_ok = 0;
+        }
+        w_saved = ds_string_summary(s).omega_bit;
+        const int stage_end = rig.stage;
+        const long switches = rig.switches;
+        /* restore the half-time state and repeat the second half */
+        ds_string_state_load(s, blob);
+        ds_rig_state_load(&rig, blob + ds_string_state_size(s));
+        for (long k = n / 2 + 1; k < n; k++) ds_rig_step(&rig, 6.283185307179586, 15000.0);
+        ds_string_state_save(s, blob2);
+        check(finite && stage_ok, "%s: 30 s of case 1 from rest, every output finite, stage %d",
+              names[mode], stage_end);
+        check(ds_string_summary(s).omega_bit == w_saved && rig.stage == stage_end &&
+                  rig.switches == switches,
+              "%s: the second 15 s after a state restore repeat bit for bit", names[mode]);
+        if (mode == DS_CONTROL_SWITCHING)
+            check(stage_end == 2 && switches % 2 == 1,
+                  "switching: in stage 2 after 30 s (%ld stage changes)", switches);
+        free(blob);
+        free(blob2);
+        ds_string_free(s, &AL);
+        ds_survey_free(&sv, &AL);
+    }
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
@@ -532,6 +655,7 @@ int main(void)
     test_topdrive_energy();
     test_survey();
     test_validation();
+    test_control_modes();
     rmdir(tmpdir);
     printf("\ntest_core: %d passed, %d failed\n", n_pass, n_fail);
     return n_fail > 100 ? 100 : n_fail;
