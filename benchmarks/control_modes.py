@@ -98,7 +98,7 @@ def main() -> None:
         runs[mode] = harness.get_runner(None).run(
             {**start, "controlMode": mode}, stop_time=120.0,
             outputs=["omega_bit", "tau_surface", "omega_td", "min_omega", "controlStage",
-                     "stageSwitches"])
+                     "stageSwitches", "tau_m"])
     ref = _oscillation(runs["pi"].time, runs["pi"]["omega_bit"])[0]
     print(f"case 1 (mu_s {CASES['1'].mu_s}, mu_k {CASES['1'].mu_k}, 2500 m, 60 rpm): bit speed "
           f"over {WINDOW[0]:g}-{WINDOW[1]:g} s")
@@ -116,7 +116,8 @@ def main() -> None:
         print(f"{mode:>10}: peak-to-peak {p2p / RPM:6.1f} rpm ({p2p / ref:6.1%} of pi), mean "
               f"{mean / RPM:5.1f} rpm; surface torque {tau.min() / 1e3:.1f}-{tau.max() / 1e3:.1f} "
               f"kN.m; top drive {res['omega_td'][late].min() / RPM:.1f}-"
-              f"{res['omega_td'][late].max() / RPM:.1f} rpm{extra}")
+              f"{res['omega_td'][late].max() / RPM:.1f} rpm; motor torque peak over 0-120 s "
+              f"{res['tau_m'].max() / 1e3:.1f} kN.m{extra}")
     calc = runs["zTorque"].calculated
     print(f"pipeImpedance {calc['pipeImpedance']:.1f} N.m.s/rad, torsionalModeFrequency "
           f"{calc['torsionalModeFrequency']:.4f} rad/s (period "
