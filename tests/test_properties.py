@@ -1,7 +1,8 @@
 """Property tests (hypothesis) over the legal parameter space of both FMUs.
 
 DrillString, over the physical space (friction factors with mu_k <= mu_s, Stribeck speed,
-damping, depth, set-point or torque input, both normal-force models, grid, top-drive gains):
+damping, depth, set-point or torque input, each control mode, both normal-force models, grid,
+top-drive gains and the mitigation filters):
 every output finite at every point, stuck_fraction in [0, 1], min_omega (the minimum over the
 string) never above the bit speed, and the energy bounded by passivity: the mechanical energy
 of string and top drive never exceeds the work the motor has done on them (the string only
@@ -65,11 +66,19 @@ def physical_parameters(draw: st.DrawFn) -> dict[str, Any]:
         "ki": 100000.0 * draw(st.floats(0.25, 2.0)),
         "setpointTimeConstant": draw(st.floats(0.0, 5.0)),
     }
-    if draw(st.sampled_from(["pi", "pi", "pi", "torqueInput"])) == "pi":
-        p["omega_sp"] = draw(st.floats(0.5, 20.0))
-    else:
+    mode = draw(st.sampled_from(["pi", "pi", "pi", "torqueInput", "softTorque", "zTorque",
+                                 "switching"]))
+    if mode == "torqueInput":
         p["controlMode"] = 1
         p["tau_m_in"] = draw(st.floats(0.0, 40000.0))
+    else:
+        p["omega_sp"] = draw(st.floats(0.5, 20.0))
+    if mode in ("softTorque", "zTorque", "switching"):
+        p["controlMode"] = mode
+        # the feedback doubles the top drive's stiffness: a grid fine enough for J_TD >= 2900
+        p["nCells"] = max(p["nCells"], 600)
+        p["zTorqueCutoff"] = draw(st.floats(0.05, 1.0))
+        p["softTorqueDamping"] = draw(st.floats(0.3, 2.0))
     return p
 
 
