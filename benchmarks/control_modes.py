@@ -119,6 +119,16 @@ def main() -> None:
               f"{res['omega_td'][late].max() / RPM:.1f} rpm; motor torque peak over 0-120 s "
               f"{res['tau_m'].max() / 1e3:.1f} kN.m{extra}")
     calc = runs["zTorque"].calculated
+    # the speed-only alternative (a PI tuned to the pipe's impedance at the lowest mode:
+    # kp = Z, ki = w_mode^2*J_TD), through controlMode = pi
+    z, w_mode = calc["pipeImpedance"], calc["torsionalModeFrequency"]
+    for factor in (1.0, 4.0):
+        tuned = {**start, "kp": factor * z, "ki": w_mode**2 * 2900.0}
+        res = harness.get_runner(None).run(tuned, stop_time=120.0, outputs=["omega_bit"])
+        p2p, mean = _oscillation(res.time, res["omega_bit"])
+        print(f"pi tuned kp = {factor:g}*Z = {tuned['kp']:.0f}, ki = w_mode^2*J_TD = "
+              f"{tuned['ki']:.0f}: peak-to-peak {p2p / RPM:.1f} rpm ({p2p / ref:.1%} of pi), "
+              f"mean {mean / RPM:.1f} rpm")
     print(f"pipeImpedance {calc['pipeImpedance']:.1f} N.m.s/rad, torsionalModeFrequency "
           f"{calc['torsionalModeFrequency']:.4f} rad/s (period "
           f"{2 * np.pi / calc['torsionalModeFrequency']:.2f} s)")
