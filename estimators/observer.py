@@ -27,8 +27,9 @@ The record is checked first (:mod:`estimators.checks`): tau_m and omega_td finit
 uniformly sampled, at least ``min_duration`` long, and every string, survey, ``omega_c``,
 ``k_t`` and ``J_TD`` parameter present (the FMU's defaults, Well B's, are never used for a
 parameter the record does not give). mu_s is returned only when the averaging window shows
-stick-slip (:mod:`estimators.regime`); in steady rotation law (12) has nothing to adapt to and
-mu_s is None with the reason. Intervals: calibrated on held-out simulations
+stick-slip (:mod:`estimators.regime`) or the start-up stage has pinned it from the breakaway at
+full weight (clean records from rest); otherwise, in steady rotation, law (12) has nothing to
+adapt to and mu_s is None with the reason. Intervals: calibrated on held-out simulations
 (:mod:`estimators.calibration`), scaled by the spread of the adapted history in the window
 (docs/observer.md, "Intervals").
 """
@@ -275,7 +276,10 @@ def _finish(history: dict[str, np.ndarray], start: Mapping[str, StartValue],
     cal = cfg.calibration if cfg.calibration is not None else shipped(CALIBRATION)
     estimates: dict[str, float | None] = {"mu_s": mu_s, "mu_k": mu_k}
     reasons: dict[str, str] = {}
-    if osc.steady:
+    breakaway = fit is not None and fit.mu_s is not None and fit.weight >= 1.0
+    if osc.steady and not breakaway:
+        # a start-up breakaway at full weight pins mu_s without the stick-slip (its value
+        # does not depend on law (12)'s); otherwise steady rotation leaves no trace of mu_s
         estimates["mu_s"] = None
         reasons["mu_s"] = osc.reason()
     calibrated_s = cal.provenance.get("record_s")
@@ -345,7 +349,8 @@ def estimate(record: Record, config: ObserverConfig | None = None) -> FrictionEs
     -------
     FrictionEstimate
         ``mu_s``, ``mu_k`` with their intervals (``omega_c`` None: known, not estimated; mu_s
-        None with ``reasons["mu_s"]`` when the window shows no stick-slip, both None when the
+        None with ``reasons["mu_s"]`` when the window shows no stick-slip (unless the start-up
+        stage pinned it at full weight), both None when the
         record is shorter than 90% of the records the intervals are calibrated on (600 s);
         the values are then in ``diagnostics["mu_s_unidentified"]``,
         ``["mu_k_unidentified"]``). ``diagnostics``: ``history``

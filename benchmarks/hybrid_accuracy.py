@@ -1,0 +1,52 @@
+"""The hybrid estimator on noise-free records (issue "combined methodology": mu_s within 1%,
+mu_k within 0.3%): cases 1, 2 and 1-text at 2500 m, and case 1's frictions at three other bit
+depths, 600 s from rest at 100 Hz.
+
+    .venv/bin/python benchmarks/hybrid_accuracy.py
+
+Prints per record the hybrid's mu_s and mu_k, their errors, the sources and the time. The 10 dB
+figures are the comparison's (``python -m harness compare --method hybrid ...``, README).
+"""
+
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+import harness  # noqa: E402
+from estimators import get_estimator  # noqa: E402
+from workflows.cases import CASES  # noqa: E402
+
+#: (label, case, bit depth [m]): the cases, then case 1 at three other depths.
+RECORDS = [("1", "1", None), ("2", "2", None), ("1-text", "1-text", None),
+           ("1 @ 1800 m", "1", 1800.0), ("1 @ 2200 m", "1", 2200.0), ("1 @ 2800 m", "1", 2800.0)]
+
+
+def main() -> int:
+    hybrid = get_estimator("hybrid")
+    worst_s = worst_k = 0.0
+    print("| record | mu_s true | mu_s hybrid | error | mu_k true | mu_k hybrid | error | "
+          "mu_s from | time [s] |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for label, name, depth in RECORDS:
+        case = CASES[name]
+        sv = dict(case.start_values)
+        if depth is not None:
+            sv["bitDepth"] = depth
+        rec = harness.simulate(sv, 600.0)
+        t0 = time.perf_counter()
+        est = hybrid(rec)
+        dt = time.perf_counter() - t0
+        es = (est.mu_s / case.mu_s - 1.0) if est.mu_s is not None else float("nan")
+        ek = est.mu_k / case.mu_k - 1.0
+        worst_s, worst_k = max(worst_s, abs(es)), max(worst_k, abs(ek))
+        mu_s = f"{est.mu_s:.4f}" if est.mu_s is not None else "None"
+        print(f"| {label} | {case.mu_s} | {mu_s} | {es:+.2%} | {case.mu_k} | {est.mu_k:.4f} | "
+              f"{ek:+.2%} | {est.diagnostics['sources']['mu_s']} | {dt:.1f} |", flush=True)
+    print(f"worst |error|: mu_s {worst_s:.2%} (target 1%), mu_k {worst_k:.2%} (target 0.3%)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
