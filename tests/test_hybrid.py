@@ -133,3 +133,27 @@ def test_steady_rotation_takes_mu_s_from_the_breakaway_at_the_rdf_mu_k():
     assert est.diagnostics["sources"]["mu_s"] == OBSERVER_SOURCE
     cands = {c["source"]: c for c in est.diagnostics["candidates"]}
     assert "trained on another well" in cands[ML_SOURCE]["reason"]
+
+
+def test_the_comparison_reports_the_hybrid_its_candidates_and_the_baseline(tmp_path):
+    """One 10 dB run of case 1 with all five methods: every row in compare.json and the report,
+    the candidates' rows equal to the hybrid's own candidates, the figure written."""
+    import json
+
+    from workflows.compare import CompareConfig, run_compare
+
+    cfg = CompareConfig(cases=("1",), runs=1,
+                        methods=("observer", "rdf", "ml", "hybrid", "baseline"))
+    run_compare(cfg, tmp_path, workers=0, progress=False)
+    doc = json.loads((tmp_path / "compare.json").read_text())
+    rows = doc["cases"]["1"]["methods"]
+    assert {"hybrid", "baseline", "ml_given_mu_k", "observer_given_mu_k"} <= set(rows)
+    run = json.loads(next((tmp_path / "cases" / "1" / "runs").glob("*.json")).read_text())
+    run = run.get("result", run)
+    cands = {c["source"]: c for c in run["estimates"]["hybrid"]["diagnostics"]["candidates"]}
+    assert rows["ml_given_mu_k"]["params"]["mu_s"]["mean"] == cands[ML_SOURCE]["value"]
+    assert rows["baseline"]["params"]["mu_k"]["n"] == 1
+    assert rows["baseline"]["params"]["mu_s"]["n_unidentified"] == 1
+    report = (tmp_path / "report.md").read_text()
+    assert "ML network, mu_k given (hybrid's)" in report and "industry baseline" in report
+    assert (tmp_path / "figures" / "estimates_by_method.png").stat().st_size > 10_000

@@ -50,7 +50,7 @@ from harness.fmu import FmuError, default_fmu
 from harness.noise import NoiseSpec, empirical_snr_db
 from harness.record import PROJECT_VERSION, GroundTruth, Record, atomic_write_bytes, to_json
 
-from .cases import (ALL_METHODS, CASES, METHODS, N_RUNS, OBSERVER_DURATION, OMEGA_C,
+from .cases import (ALL_METHODS, CASES, HYBRID_CANDIDATES, METHODS, N_RUNS, OBSERVER_DURATION, OMEGA_C,
                     PARAMETERS, SAMPLE_RATE, SHORT_DURATION, SNR_DB, case as get_case, paper)
 
 FORMAT = "drillstring-compare/1"
@@ -383,6 +383,27 @@ class CaseStats:
     snr_db_empirical: dict[str, dict[str, float]] = field(default_factory=dict)
 
 
+def _candidate_stats(case_name: str, ok: Sequence[dict[str, Any]]) -> dict[str, "MethodStats"]:
+    """The hybrid's mu_s candidates (:data:`workflows.cases.HYBRID_CANDIDATES`) as rows of their
+    own: each candidate's mu_s over the runs where the hybrid ran (mu_k is the RDF's, given)."""
+    c = get_case(case_name)
+    out: dict[str, MethodStats] = {}
+    for row, source in HYBRID_CANDIDATES.items():
+        cands = [x for e in ok for x in e["diagnostics"].get("candidates", [])
+                 if x["source"] == source]
+        vals = [x["value"] for x in cands if x["value"] is not None]
+        ivs = [x["interval"] for x in cands if x["value"] is not None]
+        why = [x["reason"] for x in cands if x["value"] is None]
+        rt = np.array([x["runtime"] for x in cands], dtype=float)
+        out[row] = MethodStats(
+            method=row, n_ok=len(vals), n_failed=0,
+            params={"mu_s": ParamStats.of(vals, c.true["mu_s"], None, ivs, why)},
+            runtime_mean=float(rt.mean()) if rt.size else None,
+            runtime_median=float(np.median(rt)) if rt.size else None,
+            runtime_max=float(rt.max()) if rt.size else None, errors=[])
+    return out
+
+
 def aggregate_case(case_name: str, docs: Iterable[dict[str, Any]], methods: Sequence[str],
                    n_runs: int, failed_runs: Sequence[dict[str, Any]] = ()) -> CaseStats:
     """The statistics of one case from its run documents (those of :class:`EstimateRun`)."""
@@ -413,6 +434,8 @@ def aggregate_case(case_name: str, docs: Iterable[dict[str, Any]], methods: Sequ
             omega_c_identified=sum(1 for e in ok if e["omega_c"] is not None)
             if m == "rdf" else None,
         )
+        if m == "hybrid":
+            out.update(_candidate_stats(case_name, ok))
     snr: dict[str, dict[str, float]] = {}
     for which in ("long", "short"):
         vals: dict[str, list[float]] = {}

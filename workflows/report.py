@@ -17,7 +17,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .cases import ALL_METHODS, METHOD_NAMES, PARAMETERS, case as get_case
+from .cases import HYBRID_CANDIDATES, METHOD_NAMES, PARAMETERS, TABLE_ROWS, case as get_case
 
 Doc = dict[str, Any]
 TABLE_TITLES = {"1": "Table II", "2": "Table III"}
@@ -76,7 +76,7 @@ def summary_table(doc: Doc) -> str:
          "|---|---|---|---|---|---|---|---|---|---|"]
     for c, cs in doc["cases"].items():
         label = get_case(c).label()
-        for m in (x for x in ALL_METHODS if x in cs["methods"]):
+        for m in (x for x in TABLE_ROWS if x in cs["methods"]):
             n = cs["methods"][m]["n_ok"]
             L.append(
                 f"| {label} | {METHOD_NAMES[m]} (n={n}) | {_value(doc, c, m, 'mu_s')} | "
@@ -97,7 +97,7 @@ def _case_tables(doc: Doc, c: str) -> list[str]:
          f"{cs['n_done']} of {cs['n_runs']} runs done, {cs['n_failed_runs']} failed runs.", "",
          "| algorithm | mu_s here | mu_s paper | mu_k here | mu_k paper |",
          "|---|---|---|---|---|"]
-    methods = [m for m in ALL_METHODS if m in cs["methods"]]
+    methods = [m for m in TABLE_ROWS if m in cs["methods"]]
     for m in methods:
         L.append(f"| {METHOD_NAMES[m]} | {_value(doc, c, m, 'mu_s')} | "
                  f"{_paper_ms(_cell(doc, c, m, 'mu_s')) if m != 'rdf' else 'N.A.'} | "
@@ -187,6 +187,17 @@ def render_report(doc: Doc, figures: Sequence[Path] = (), out: Path | None = Non
          "systematic at this point is within the interval or not for nearly every run alike. "
          "The paper's bias is its mean minus the same true value. \"better\": |bias| and std "
          "below the paper's. Runtime per estimate: the estimator's own timing on a worker.", ""]
+    if "hybrid" in cfg["methods"]:
+        L += ["The **hybrid** (paper VI-D, docs/hybrid.md) gets the long record: mu_k is the RDF's on "
+              f"its first {cfg['short_duration']:g} s, fixed into two mu_s sources whose rows are "
+              "shown too: the observer with law (13) off at that mu_k (its start-up stage scanning "
+              "mu_s alone) and a network trained for mu_s with mu_k given (on the same first "
+              "seconds); mu_s is their combination by intervals.", ""]
+    if "baseline" in cfg["methods"]:
+        L += ["The **industry baseline** (docs/baseline.md) gets the short record: one friction "
+              "factor from the mean surface torque after the start-up with the soft-string normal "
+              "force of the well, returned as mu_k (no mu_s). The plant's normal force is the "
+              "gravity model, so the baseline's bias here is mostly that model's difference.", ""]
     snrs = {c: cs["snr_db_empirical"] for c, cs in doc["cases"].items()}
     parts = []
     for c, s in snrs.items():
@@ -376,6 +387,54 @@ def scatter_figure(doc: Doc, run_docs: dict[str, list[Doc]], path: Path) -> Path
     return save_figure(fig, path, rect=rect)
 
 
+def _values(run_docs: Sequence[Doc], row: str, p: str) -> list[float]:
+    """Every run's estimate of ``p`` by a table row (a method or a hybrid candidate)."""
+    source = HYBRID_CANDIDATES.get(row)
+    if source is None:
+        return [d["estimates"][row][p] for d in run_docs
+                if d["estimates"].get(row, {}).get("ok") and d["estimates"][row][p] is not None]
+    return [x["value"] for d in run_docs if d["estimates"].get("hybrid", {}).get("ok")
+            for x in d["estimates"]["hybrid"]["diagnostics"].get("candidates", [])
+            if x["source"] == source and x["value"] is not None and p == "mu_s"]
+
+
+def methods_figure(doc: Doc, run_docs: dict[str, list[Doc]], path: Path) -> Path | None:
+    """Per case, mu_s and mu_k of every run by every row of the tables side by side (the
+    industry baseline's mu_k among them), the truth as a line: what each method adds over the
+    baseline."""
+    from harness.plots import save_figure
+
+    cases = list(doc["cases"])
+    if not cases:
+        return None
+    plt = _plt()
+    fig, axes = plt.subplots(2, len(cases), figsize=(4.6 * len(cases), 7.5), squeeze=False)
+    rng = np.random.default_rng(0)
+    for j, c in enumerate(cases):
+        case = get_case(c)
+        rows = [m for m in TABLE_ROWS if m in doc["cases"][c]["methods"]]
+        for i, p in enumerate(PARAMETERS):
+            ax = axes[i][j]
+            for k, m in enumerate(rows):
+                v = np.asarray(_values(run_docs.get(c, []), m, p))
+                if v.size:
+                    ax.scatter(k + 0.12 * rng.standard_normal(v.size), v, s=8, alpha=0.5,
+                               color=f"C{k}")
+                    ax.errorbar(k, v.mean(), yerr=v.std(ddof=1) if v.size > 1 else 0.0,
+                                fmt="_", color="k", ms=14, capsize=4)
+            ax.axhline(case.true[p], color="k", ls="--", lw=1, label="truth")
+            ax.set_xticks(range(len(rows)))
+            ax.set_xticklabels([METHOD_NAMES[m] for m in rows], rotation=40, ha="right",
+                               fontsize=7)
+            ax.set_ylabel(p)
+            ax.set_title(f"case {case.label()}: {p}", fontsize=9)
+            ax.grid(alpha=0.3, axis="y")
+    axes[0][0].legend(fontsize=8)
+    fig.suptitle("Every run's estimate by each method (black: mean +- std)\nthe industry "
+                 "baseline gives one factor, shown as mu_k", fontsize=9)
+    return save_figure(fig, path)
+
+
 def write_report(doc: Doc, run_docs: dict[str, list[Doc]], out: Path,
                  say: Callable[[str], None] | None = None) -> tuple[Path, list[Path]]:
     """Write ``out/figures/*.png`` and ``out/report.md``; returns (report, figures)."""
@@ -398,6 +457,10 @@ def write_report(doc: Doc, run_docs: dict[str, list[Doc]], out: Path,
     p = scatter_figure(doc, run_docs, figdir / "estimates_scatter.png")
     if p is not None:
         figs.append(p)
+    if "hybrid" in cfg["methods"] or "baseline" in cfg["methods"]:
+        p = methods_figure(doc, run_docs, figdir / "estimates_by_method.png")
+        if p is not None:
+            figs.append(p)
     path = out / "report.md"
     path.write_text(render_report(doc, figs, out))
     say(f"wrote {path} and {len(figs)} figures in {figdir}")
