@@ -271,8 +271,9 @@ case "${1:-}" in
         "$PY" -m pytest "$@"
         ;;
     demo)
-        # the main job at a reduced size (the CI regression run: 3 cases x 6 noisy runs x 3
-        # estimators, a few minutes on 2 cores); prints Tables II/III beside the paper's
+        # the main job at a reduced size (the CI regression run's 3 cases x 6 noisy runs, with
+        # the hybrid and the baseline beside the paper's three methods, a few minutes on 2
+        # cores); prints Tables II/III beside the paper's
         shift
         mkdir -p out
         "$PY" -m harness compare --runs 6 --out out/demo --method observer --method rdf \
