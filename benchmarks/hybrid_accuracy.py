@@ -43,7 +43,8 @@ def main() -> int:
         worst_s, worst_k = max(worst_s, abs(es)), max(worst_k, abs(ek))
         mu_s = f"{est.mu_s:.4f}" if est.mu_s is not None else "None"
         print(f"| {label} | {case.mu_s} | {mu_s} | {es:+.2%} | {case.mu_k} | {est.mu_k:.4f} | "
-              f"{ek:+.2%} | {est.diagnostics['sources']['mu_s']} | {dt:.1f} |", flush=True)
+              f"{ek:+.2%} | {str(est.diagnostics['sources']['mu_s']).replace('|', chr(92) + '|')} | "
+              f"{dt:.1f} |", flush=True)
     print(f"worst |error|: mu_s {worst_s:.2%} (target 1%), mu_k {worst_k:.2%} (target 0.3%)")
     return 0
 
