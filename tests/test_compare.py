@@ -199,7 +199,7 @@ def test_failures_are_recorded(tmp_path):
 
 def test_estimate_one_unknown_method_is_an_error():
     record = harness.simulate({}, stop_time=1.0)
-    with pytest.raises(ValueError, match="unknown method .kalman.: observer, rdf, ml, baseline"):
+    with pytest.raises(ValueError, match="unknown method .kalman.: observer, rdf, ml, hybrid, baseline"):
         estimate_one("kalman", record)
 
 
