@@ -97,6 +97,9 @@ find_source() {
 MINGW_CC=${MINGW_CC-$(command -v x86_64-w64-mingw32-gcc || true)}
 MINGW_OBJDUMP=${MINGW_CC%gcc}objdump
 AARCH64_CC=${AARCH64_CC-$(command -v aarch64-linux-gnu-gcc || true)}
+# the one exported symbol beside the FMI functions: the project's non-standard, optional
+# many-steps call (fmu_src/fmi/fmu_steps.h)
+EXTENSION=drillstringDoSteps
 # what the DLL may import: the Windows system libraries (msvcrt is the C runtime Windows ships)
 WIN_SYSTEM_DLLS="KERNEL32.dll msvcrt.dll"
 # -ftree-vectorize vectorises the node loop; it changes no result: there is no reassociation
@@ -115,7 +118,7 @@ check_win_dll() {
     local exports imports extra d
     exports=$("$MINGW_OBJDUMP" -p "$dll" |
         sed -n '/\[Ordinal\/Name Pointer\] Table/,/^$/p' | awk '/\[/ && NR > 1 {print $NF}')
-    extra=$(echo "$exports" | grep -v "^$fmi" || true)
+    extra=$(echo "$exports" | grep -v "^$fmi" | grep -vx "$EXTENSION" || true)
     if [ -n "$extra" ] || [ -z "$exports" ]; then
         echo "build.sh: $dll exports non-FMI symbols (or none): $extra" >&2
         exit 1
@@ -133,7 +136,7 @@ check_win_dll() {
 check_elf_exports() {
     local so=$1 fmi=$2 nm=$3 extra
     extra=$("$nm" -D --defined-only "$so" | awk '{print $3}' | grep -v "^$fmi" |
-        grep -v '^_' || true)
+        grep -v '^_' | grep -vx "$EXTENSION" || true)
     if [ -n "$extra" ]; then
         echo "build.sh: $so exports non-FMI symbols: $extra" >&2
         exit 1

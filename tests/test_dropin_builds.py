@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 import dropin
+from harness.fmu import FAST_PATH_SYMBOL
 
 # A DLL may import only what every Windows has: the kernel and the C runtime Windows ships.
 WINDOWS_SYSTEM_DLLS = {"kernel32.dll", "msvcrt.dll"}
@@ -54,8 +55,10 @@ def test_linux64_exports_only_fmi2_functions(model, tmp_path):
     so = zipfile.ZipFile(dropin.fmu_path(model)).read(f"binaries/linux64/{model}.so")
     exports = _linux_exports(so, tmp_path)
     assert "fmi2DoStep" in exports and "fmi2GetFMUstate" in exports
+    # beside the FMI functions exactly one symbol: the documented, non-standard many-steps
+    # extension (fmu_src/fmi/fmu_steps.h)
     extra = [s for s in exports if not s.startswith("fmi2") and not s.startswith("_")]
-    assert extra == []
+    assert extra == [FAST_PATH_SYMBOL]
 
 
 def _pe_tables(dll: Path) -> tuple[str, list[str], list[str]]:
@@ -83,5 +86,5 @@ def test_win64_dll_exports_only_fmi2_and_needs_only_windows_system_libraries(mod
     assert fmt == "pei-x86-64"
     linux = set(_linux_exports(zipfile.ZipFile(dropin.fmu_path(model)).read(
         f"binaries/linux64/{model}.so"), tmp_path))
-    assert set(exports) == {s for s in linux if s.startswith("fmi2")}
+    assert set(exports) == {s for s in linux if s.startswith("fmi2")} | {FAST_PATH_SYMBOL}
     assert imports and {d.lower() for d in imports} <= WINDOWS_SYSTEM_DLLS, imports

@@ -9,7 +9,8 @@
 - Checked only (no macOS here): each darwin binary (darwin64 in FMI 2, x86_64-darwin and
   aarch64-darwin in FMI 3, built by zig cc from PyPI's ziglang) is a Mach-O dynamic library of
   the right CPU type, read with PyPI's lief, exporting exactly the FMI functions of its
-  version that the Linux binary exports; the Windows DLLs of FMI 3 likewise export exactly
+  version that the Linux binary exports, and the one documented non-standard extension
+  (drillstringDoSteps, fmu_src/fmi/fmu_steps.h); the Windows DLLs of FMI 3 likewise export exactly
   them (their FMI 2 twins: test_dropin_builds.py).
 - Every FMU carries its version's platforms.
 """
@@ -27,6 +28,7 @@ import numpy as np
 import pytest
 
 import dropin
+from harness.fmu import FAST_PATH_SYMBOL
 
 sys.path.insert(0, str(dropin.ROOT / "tests" / "c"))
 from fmu_args import driver_args  # noqa: E402
@@ -72,7 +74,10 @@ def _linux_fmi_exports(model: str, version: int, tmp_path: Path) -> set[str]:
     names = {line.split()[-1] for line in out.splitlines() if line.strip()}
     ours = {n for n in names if not n.startswith("_")}
     assert "fmi%dDoStep" % version in ours and len(ours) > 20
-    assert all(n.startswith(f"fmi{version}") for n in ours), sorted(ours)
+    # the FMI functions and exactly one more: the documented, non-standard many-steps
+    # extension (fmu_src/fmi/fmu_steps.h)
+    assert FAST_PATH_SYMBOL in ours
+    assert all(n.startswith(f"fmi{version}") for n in ours - {FAST_PATH_SYMBOL}), sorted(ours)
     return ours
 
 

@@ -561,6 +561,54 @@ FmuStatus fmu_do_step(FmuInstance *in, const char *fn, double t, double h)
     return publish_outputs(in, frac);
 }
 
+/* The loop of fmu_do_steps: through the layer's calls, not fmu_set/fmu_do_step/fmu_get
+ * directly, so that each step is exactly the importer's fmiXSetReal/DoStep/GetReal sequence of
+ * that FMI version (its value references, its argument checks, its messages). */
+FmuStatus fmu_do_steps(FmuInstance *in, const char *fn, const FmuStepCalls *calls, double t0,
+                       double h, size_t n, size_t k, const unsigned in_vr[], const double u[],
+                       size_t m, const unsigned out_vr[], double y[], size_t *done,
+                       int *failed)
+{
+    if (done) *done = 0;
+    if (failed) *failed = FMU_STEPS_NONE;
+    if (!in || !calls || !calls->set_real || !calls->do_step || !calls->get_real)
+        return FMU_ERROR;
+    /* checked before the first step: a NULL array would otherwise fail only after steps */
+    if ((k > 0 && (!in_vr || !u)) || (m > 0 && (!out_vr || !y)))
+        return fmu_fail(in, "%s: NULL array (k = %llu inputs, m = %llu outputs)", fn, ULL(k),
+                        ULL(m));
+    FmuStatus worst = FMU_OK;
+    for (size_t i = 0; i < n; i++) {
+        FmuStatus st;
+        if (k > 0) {
+            st = calls->set_real(calls->layer, in_vr, k, u + i * k);
+            if (st > FMU_WARNING) {
+                if (failed) *failed = FMU_STEPS_SET;
+                return st;
+            }
+            if (st > worst) worst = st;
+        }
+        /* t0 + i*h, as a master computes it: no sum of steps that drifts */
+        st = calls->do_step(calls->layer, t0 + (double)i * h, h);
+        if (st > FMU_WARNING) {
+            if (failed) *failed = FMU_STEPS_STEP;
+            return st;
+        }
+        if (st > worst) worst = st;
+        if (m > 0) {
+            st = calls->get_real(calls->layer, out_vr, m, y + i * m);
+            if (st > FMU_WARNING) {
+                if (failed) *failed = FMU_STEPS_GET;
+                return st;
+            }
+            if (st > worst) worst = st;
+        }
+        if (done) *done = i + 1;
+    }
+    fmu_log_call(in, "%s: %llu steps of %g s from t = %g s", fn, ULL(n), h, t0);
+    return worst;
+}
+
 /* ------------------------------------------------------------------ FMU state
  *
  * A state is one flat, pointer-free blob, the same in memory and serialised:

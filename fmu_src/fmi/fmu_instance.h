@@ -110,6 +110,31 @@ FmuStatus fmu_set(FmuInstance *in, const char *fn, unsigned vr, unsigned types,
 /* A communication step from the master's time t (within 1e-9 s of the instance's) to t + h. */
 FmuStatus fmu_do_step(FmuInstance *in, const char *fn, double t, double h);
 
+/* Non-standard extension (fmu_steps.h): many communication steps in one call.
+ *
+ * The layer's own Real setter, step and Real getter, as the importer would call them one by
+ * one; `layer` is the layer's instance handle, passed back to each. Each returns the status
+ * its FMI function returns. */
+typedef struct FmuStepCalls {
+    void *layer;
+    FmuStatus (*set_real)(void *layer, const unsigned vr[], size_t n, const double value[]);
+    FmuStatus (*do_step)(void *layer, double t, double h);
+    FmuStatus (*get_real)(void *layer, const unsigned vr[], size_t n, double value[]);
+} FmuStepCalls;
+
+/* Which of the calls of a step failed (FMU_STEPS_NONE: none did). */
+enum { FMU_STEPS_NONE = 0, FMU_STEPS_SET = 1, FMU_STEPS_STEP = 2, FMU_STEPS_GET = 3 };
+
+/* For i = 0 .. n-1: set_real(in_vr[0..k-1], u + i*k) (skipped when k = 0), do_step(t0 + i*h,
+ * h), get_real(out_vr[0..m-1], y + i*m) (skipped when m = 0); the same calls an importer
+ * makes, so the same statuses and messages. Stops at the first call that returns more than
+ * FMU_WARNING and returns its status; else the worst status seen. *done = rows of y written
+ * (steps whose three calls all succeeded), *failed = FMU_STEPS_* of the call that failed. */
+FmuStatus fmu_do_steps(FmuInstance *in, const char *fn, const FmuStepCalls *calls, double t0,
+                       double h, size_t n, size_t k, const unsigned in_vr[], const double u[],
+                       size_t m, const unsigned out_vr[], double y[], size_t *done,
+                       int *failed);
+
 /* FMU state: opaque handles the layer passes through as fmi2FMUstate / fmi3FMUState. */
 FmuStatus fmu_get_state(FmuInstance *in, const char *fn, void **state);
 FmuStatus fmu_set_state(FmuInstance *in, const char *fn, const void *state);

@@ -10,6 +10,7 @@
 
 #include "fmi2Functions.h"
 #include "fmu_instance.h"
+#include "fmu_steps.h"
 
 #define T(k) (1u << (k))
 
@@ -374,4 +375,32 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     return (fmi2Status)fmu_deserialize_state(IN(c), "fmi2DeSerializeFMUstate",
                                              (const unsigned char *)serializedState, size,
                                              FMUstate);
+}
+
+/* ------------------------------------------------------------------ extension (fmu_steps.h)
+ * Non-standard and optional: many steps in one call, each exactly this layer's
+ * fmi2SetReal / fmi2DoStep / fmi2GetReal. */
+
+static FmuStatus steps_set(void *c, const unsigned vr[], size_t n, const double v[])
+{
+    return (FmuStatus)fmi2SetReal(c, vr, n, v);
+}
+
+static FmuStatus steps_step(void *c, double t, double h)
+{
+    return (FmuStatus)fmi2DoStep(c, t, h, fmi2True);
+}
+
+static FmuStatus steps_get(void *c, const unsigned vr[], size_t n, double v[])
+{
+    return (FmuStatus)fmi2GetReal(c, vr, n, v);
+}
+
+int drillstringDoSteps(void *instance, double t0, double h, size_t n, const unsigned int in_vr[],
+                       size_t k, const double u[], const unsigned int out_vr[], size_t m,
+                       double y[], size_t *done, int *failed)
+{
+    const FmuStepCalls calls = {instance, steps_set, steps_step, steps_get};
+    return (int)fmu_do_steps(IN(instance), FMU_STEPS_SYMBOL, &calls, t0, h, n, k, in_vr, u, m,
+                             out_vr, y, done, failed);
 }

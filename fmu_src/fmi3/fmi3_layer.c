@@ -14,6 +14,7 @@
 
 #include "fmi3Functions.h"
 #include "fmu_instance.h"
+#include "fmu_steps.h"
 
 #define T(k) (1u << (k))
 #define TIME_VR 0u /* the independent variable (fmu_src/gen_md.py) */
@@ -605,4 +606,35 @@ fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference 
 {
     (void)clockReference; (void)activationTime;
     return unsupported(instance, "fmi3ActivateModelPartition", CS_ONLY);
+}
+
+/* ------------------------------------------------------------------ extension (fmu_steps.h)
+ * Non-standard and optional: many steps in one call, each exactly this layer's
+ * fmi3SetFloat64 / fmi3DoStep / fmi3GetFloat64 over scalar value references (nValues = the
+ * number of value references: an array variable is refused, as fmi3GetFloat64 refuses it). */
+
+static FmuStatus steps_set(void *instance, const unsigned vr[], size_t n, const double v[])
+{
+    return (FmuStatus)fmi3SetFloat64(instance, (const fmi3ValueReference *)vr, n, v, n);
+}
+
+static FmuStatus steps_step(void *instance, double t, double h)
+{
+    fmi3Boolean event, terminate, early;
+    fmi3Float64 last;
+    return (FmuStatus)fmi3DoStep(instance, t, h, fmi3True, &event, &terminate, &early, &last);
+}
+
+static FmuStatus steps_get(void *instance, const unsigned vr[], size_t n, double v[])
+{
+    return (FmuStatus)fmi3GetFloat64(instance, (const fmi3ValueReference *)vr, n, v, n);
+}
+
+int drillstringDoSteps(void *instance, double t0, double h, size_t n, const unsigned int in_vr[],
+                       size_t k, const double u[], const unsigned int out_vr[], size_t m,
+                       double y[], size_t *done, int *failed)
+{
+    const FmuStepCalls calls = {instance, steps_set, steps_step, steps_get};
+    return (int)fmu_do_steps(IN(instance), FMU_STEPS_SYMBOL, &calls, t0, h, n, k, in_vr, u, m,
+                             out_vr, y, done, failed);
 }
