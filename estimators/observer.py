@@ -36,7 +36,6 @@ adapt to and mu_s is None with the reason. Intervals: calibrated on held-out sim
 
 from __future__ import annotations
 
-import ctypes
 import math
 import time as _time
 from dataclasses import dataclass, field, replace
@@ -46,7 +45,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from harness.cosim import Connection, CoSimulation, CosimResult, FmuBlock
-from harness.fmu import FmuError, FmuRunner, StartValue, default_fmu, get_runner
+from harness.fmu import FmuRunner, StartValue, default_fmu, get_runner
 from harness.record import Record
 
 from .base import EstimationError, FrictionEstimate
@@ -195,30 +194,13 @@ def run_inputs(tau_m: np.ndarray, omega_td: np.ndarray, sample_rate: float,
         raise EstimationError("the record needs at least two samples of tau_m and omega_td, "
                               "as many of each")
     runner.start(dict(start))
-    calls = runner.direct_calls()
-    c, set_real, do_step, get_real = calls.component, calls.set_real, calls.do_step, calls.get_real
-    in_vr = (ctypes.c_uint * 2)(runner.vr("tau_m_meas"), runner.vr("omega_td_meas"))
-    out_vr = (ctypes.c_uint * len(outputs))(*[runner.vr(x) for x in outputs])
     u = np.ascontiguousarray(np.column_stack([tau_m, omega_td]), dtype=np.float64)
     if not np.all(np.isfinite(u)):
         raise EstimationError("the record's tau_m or omega_td is not finite")
     data = np.empty((n + 1, len(outputs)))
-    dptr = ctypes.POINTER(ctypes.c_double)
-    ubase, ustride = u.ctypes.data, u.strides[0]
-    dbase, dstride = data.ctypes.data, data.strides[0]
-    log = runner.log.messages
-    m = len(outputs)
-    if get_real(c, out_vr, m, ctypes.cast(dbase, dptr)) > 1:
-        raise FmuError("fmi2GetReal", runner.log.errors_since(0))
-    for k in range(n):
-        mark = len(log)
-        if set_real(c, in_vr, 2, ctypes.cast(ubase + k * ustride, dptr)) > 1:
-            raise FmuError("fmi2SetReal(inputs)", runner.log.errors_since(mark))
-        if do_step(c, k * h, h, 1) > 1:
-            raise FmuError("fmi2DoStep", runner.log.errors_since(mark))
-        if get_real(c, out_vr, m, ctypes.cast(dbase + (k + 1) * dstride, dptr)) > 1:
-            raise FmuError("fmi2GetReal", runner.log.errors_since(mark))
-    runner.time = n * h
+    # sample k's inputs held over [t_k, t_k+1]; the FMU's many-steps call when it has one
+    runner.step_loop(data, h, [runner.vr(x) for x in outputs],
+                     [runner.vr("tau_m_meas"), runner.vr("omega_td_meas")], u[:n])
     out = {name: data[:, j].copy() for j, name in enumerate(outputs)}
     out["time"] = np.arange(n + 1) * h
     return out

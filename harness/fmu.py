@@ -77,11 +77,16 @@ def enumeration_items(fmu: str | os.PathLike, md: ModelDescription | None = None
 
 
 class FmuError(RuntimeError):
-    """An FMI call failed; ``messages`` holds what the FMU logged for it."""
+    """An FMI call failed; ``messages`` holds what the FMU logged for it.
 
-    def __init__(self, call: str, messages: Sequence[str]):
+    ``steps_done`` is set by the stepping loops (:meth:`FmuRunner.step_loop`): the number of
+    communication steps completed (set, step and get all done) before the failing call.
+    """
+
+    def __init__(self, call: str, messages: Sequence[str], steps_done: int | None = None):
         self.call = call
         self.messages = list(messages)
+        self.steps_done = steps_done
         detail = "; ".join(self.messages) if self.messages else "no message logged"
         super().__init__(f"{call} failed: {detail}")
 
@@ -135,10 +140,21 @@ class DirectCalls:
     do_step: Callable[..., int]   # (c, t, h, noSetFMUStatePriorToCurrentPoint)
     get_real: Callable[..., int]  # (c, vr[], nvr, value[])
     set_real: Callable[..., int]  # (c, vr[], nvr, value[])
+    #: The project's non-standard many-steps call (fmu_src/fmi/fmu_steps.h), None when the
+    #: binary does not export it (an FMU built elsewhere): (c, t0, h, n, in_vr[], k, u[],
+    #: out_vr[], m, y[], *done, *failed).
+    do_steps: Callable[..., int] | None = None
 
 
 _REAL_ARRAY_CALL = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint), ctypes.c_size_t,
                     ctypes.POINTER(ctypes.c_double)]
+
+#: The symbol of the FMUs' optional many-steps extension (fmu_src/fmi/fmu_steps.h).
+FAST_PATH_SYMBOL = "drillstringDoSteps"
+_DO_STEPS_CALL = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_size_t,
+                  ctypes.POINTER(ctypes.c_uint), ctypes.c_size_t, ctypes.POINTER(ctypes.c_double),
+                  ctypes.POINTER(ctypes.c_uint), ctypes.c_size_t, ctypes.POINTER(ctypes.c_double),
+                  ctypes.POINTER(ctypes.c_size_t), ctypes.POINTER(ctypes.c_int)]
 
 # fmi2CallbackLogger(env, instanceName, status, category, message, ...) with the first
 # variadic argument read as a string (register/stack position as for a sixth argument).
@@ -176,6 +192,9 @@ class FmuRunner:
             instanceName=instance_name,
         )
         self.fmu.instantiate(callbacks=self._callbacks)
+        #: Use the FMU's many-steps extension in :meth:`step_loop` when the binary has it;
+        #: False forces the plain fmi2SetReal/fmi2DoStep/fmi2GetReal calls (tests compare).
+        self.fast_path = True
 
     @property
     def guid(self) -> str:
@@ -202,13 +221,23 @@ class FmuRunner:
             fn.argtypes, fn.restype = argtypes, ctypes.c_int
             return fn
 
+        try:
+            do_steps: Callable[..., int] | None = lookup(FAST_PATH_SYMBOL, _DO_STEPS_CALL)
+        except AttributeError:  # not one of this project's binaries: the standard calls only
+            do_steps = None
         return DirectCalls(
             component=self.fmu.component,
             do_step=lookup("fmi2DoStep", [ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
                                           ctypes.c_int]),
             get_real=lookup("fmi2GetReal", _REAL_ARRAY_CALL),
             set_real=lookup("fmi2SetReal", _REAL_ARRAY_CALL),
+            do_steps=do_steps,
         )
+
+    @property
+    def has_fast_path(self) -> bool:
+        """True if the loaded binary exports the many-steps extension."""
+        return hasattr(self.fmu.dll, FAST_PATH_SYMBOL)
 
     def _call(self, name: str, fn: Callable[..., object], *args) -> object:
         mark = len(self.log.messages)
@@ -362,32 +391,101 @@ class FmuRunner:
         )
 
     def _run_loop(self, data: np.ndarray, n: int, step: float, vrs: Sequence[int]) -> None:
-        """The stepping loop of :meth:`run` without inputs, calling the FMI functions directly.
+        """The stepping loop of :meth:`run` without inputs: :meth:`step_loop` into ``data``."""
+        assert data.shape[0] == n + 1
+        self.step_loop(data, step, vrs)
 
-        Same calls and arguments as fmpy's wrappers (fmi2DoStep(c, k*step, step, fmi2True),
-        one fmi2GetReal per point written straight into ``data``), without their per-call
-        Python overhead; errors raise as they do through the wrappers.
+    def step_loop(self, data: np.ndarray, step: float, out_vrs: Sequence[int],
+                  in_vrs: Sequence[int] = (), u: np.ndarray | None = None,
+                  set_call: str = "fmi2SetReal(inputs)", fast: bool | None = None) -> None:
+        """Step a started instance from t = 0 and record Real outputs, without fmpy's wrappers.
+
+        Parameters
+        ----------
+        data : numpy.ndarray
+            C-contiguous float64, shape ``(n + 1, len(out_vrs))``: row 0 receives the outputs
+            at t = 0, row ``i + 1`` those after step ``i`` (``n`` steps in all).
+        step : float
+            Communication step [s]; step ``i`` is fmi2DoStep(i*step, step).
+        out_vrs : sequence of int
+            Value references of the Real outputs, in the columns' order.
+        in_vrs : sequence of int
+            Value references of Real inputs set before each step (none by default).
+        u : numpy.ndarray, optional
+            C-contiguous float64, shape ``(n, len(in_vrs))``: row ``i`` is set before step
+            ``i``. Required when ``in_vrs`` is not empty.
+        set_call : str
+            The name a failing set is reported under (:class:`FmuError`'s ``call``).
+        fast : bool, optional
+            True/False: use/avoid the FMU's many-steps extension; None (default): the
+            runner's :attr:`fast_path`. Without the symbol in the binary the plain calls are
+            made whatever this says.
+
+        Raises
+        ------
+        FmuError
+            At the first call that returns more than fmi2Warning, with the FMU's messages for
+            that step and ``steps_done``: rows ``1 .. steps_done`` of ``data`` are filled.
+
+        Notes
+        -----
+        Both paths make the same C calls with the same arguments: the extension makes them
+        inside the FMU (fmu_src/fmi/fmu_steps.h), the plain path one ctypes call at a time.
+        The outputs are therefore identical to the bit, and so are the errors.
         """
+        n = data.shape[0] - 1
+        m, k = len(out_vrs), len(in_vrs)
+        if n < 0 or data.ndim != 2 or data.shape[1] != m or data.dtype != np.float64 \
+                or not data.flags.c_contiguous:
+            raise ValueError(f"data must be C-contiguous float64 of shape (n + 1, {m})")
+        if k > 0:
+            if u is None or u.shape != (n, k) or u.dtype != np.float64 \
+                    or not u.flags.c_contiguous:
+                raise ValueError(f"u must be C-contiguous float64 of shape ({n}, {k})")
         calls = self.direct_calls()
-        c, do_step, get_real = calls.component, calls.do_step, calls.get_real
-        m = len(vrs)
-        vr_arr = (ctypes.c_uint * m)(*vrs)
-        assert data.flags.c_contiguous and data.dtype == np.float64
-        base = data.ctypes.data
-        row = data.strides[0]
+        c, get_real = calls.component, calls.get_real
+        out_arr = (ctypes.c_uint * m)(*out_vrs)
+        in_arr = (ctypes.c_uint * k)(*in_vrs)
         dptr = ctypes.POINTER(ctypes.c_double)
         cast = ctypes.cast
+        base, row = data.ctypes.data, data.strides[0]
         log = self.log.messages
-        status = get_real(c, vr_arr, m, cast(base, dptr))
-        if status > 1:
-            raise FMICallException(function="fmi2GetReal", status=status)
-        for k in range(n):
+        mark = len(log)
+        if get_real(c, out_arr, m, cast(base, dptr)) > 1:
+            raise FmuError("fmi2GetReal", self.log.errors_since(mark), steps_done=0)
+        names = {1: set_call, 2: "fmi2DoStep", 3: "fmi2GetReal"}
+        use_fast = self.fast_path if fast is None else fast
+        if use_fast and calls.do_steps is not None:
+            done, failed = ctypes.c_size_t(0), ctypes.c_int(0)
+            uptr = cast(u.ctypes.data, dptr) if k > 0 and u is not None else None
             mark = len(log)
-            if do_step(c, k * step, step, 1) > 1:
-                raise FmuError("fmi2DoStep", self.log.errors_since(mark))
-            status = get_real(c, vr_arr, m, cast(base + (k + 1) * row, dptr))
+            status = calls.do_steps(c, 0.0, step, n, in_arr, k, uptr, out_arr, m,
+                                    cast(base + row, dptr), ctypes.byref(done),
+                                    ctypes.byref(failed))
+            # the FMU's time: the steps whose fmi2DoStep succeeded (a failed get follows one)
+            self.time = (done.value + (1 if failed.value == 3 else 0)) * step
             if status > 1:
-                raise FMICallException(function="fmi2GetReal", status=status)
+                # The steps before the failing one log no warning (a model's step has no
+                # logger), so what was logged since the call is the failing step's, as the
+                # plain path's mark at the start of that step collects it.
+                raise FmuError(names.get(failed.value, FAST_PATH_SYMBOL),
+                               self.log.errors_since(mark), steps_done=done.value)
+            return
+        do_step, set_real = calls.do_step, calls.set_real
+        ubase = u.ctypes.data if k > 0 and u is not None else 0
+        ustride = 8 * k
+        for i in range(n):
+            mark = len(log)
+            if k > 0 and set_real(c, in_arr, k, cast(ubase + i * ustride, dptr)) > 1:
+                self.time = i * step
+                raise FmuError(set_call, self.log.errors_since(mark), steps_done=i)
+            if do_step(c, i * step, step, 1) > 1:
+                self.time = i * step
+                raise FmuError("fmi2DoStep", self.log.errors_since(mark), steps_done=i)
+            if m > 0 and get_real(c, out_arr, m, cast(base + (i + 1) * row, dptr)) > 1:
+                self.time = (i + 1) * step
+                raise FmuError("fmi2GetReal", self.log.errors_since(mark), steps_done=i)
+        self.time = n * step
 
 
 _RUNNERS: dict[tuple[str, int], FmuRunner] = {}
