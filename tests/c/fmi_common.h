@@ -148,6 +148,12 @@ typedef struct DriverOps {
     int (*free_state)(void *inst, void **state);
     int (*reset)(void *inst);
     int (*terminate)(void *inst);
+    /* optional (NULL: not checked): the project's non-standard drillstringDoSteps
+     * (fmu_src/fmi/fmu_steps.h), n steps of h from t, the k inputs in_vr = u set before each
+     * step, the nv outputs after each into out[k*nv ...]; 1 if it returned OK, 0 if not (FAIL
+     * line), -1 if the library does not export it */
+    int (*steps_many)(void *inst, double t, double h, long n, const unsigned *in_vr, size_t k,
+                      const double *u, const unsigned *vr, size_t nv, double *out);
 } DriverOps;
 
 /* n steps of h from *t; outputs of each step (each must be finite) into out[k*nv ...] and as
@@ -169,6 +175,35 @@ static inline int driver_steps(const DriverOps *ops, void *inst, const DriverArg
         csv_row(csv, *t, y, d->nv);
     }
     return 1;
+}
+
+static inline int check_steps_many(const DriverOps *ops, void *inst, const DriverArgs *d,
+                                   void *state, double t, long n, const double *expected)
+{
+    const size_t k = d->n_inputs, rows = (size_t)n;
+    double *u = calloc(rows * (k ? k : 1), sizeof(double));
+    double *out = calloc(rows * (d->nv ? d->nv : 1), sizeof(double));
+    int good = u && out && ops->set_state(inst, state);
+    for (size_t i = 0; good && i < rows; i++)
+        for (size_t j = 0; j < k; j++) u[i * k + j] = d->input_value[j];
+    int r = good ? ops->steps_many(inst, t, d->h, n, d->input_vr, k, u, d->vr, d->nv, out) : 0;
+    if (r < 0) {
+        printf("   drillstringDoSteps is not exported: not checked\n");
+        free(u);
+        free(out);
+        return 1;
+    }
+    good = good && r == 1;
+    if (good && memcmp(out, expected, rows * d->nv * sizeof(double)) != 0) {
+        printf("FAIL: drillstringDoSteps gives other outputs than the doStep/getReal loop\n");
+        good = 0;
+    }
+    if (good)
+        printf("PASS: drillstringDoSteps, %ld steps with %zu inputs each, equals the loop bit "
+               "for bit\n", n, k);
+    free(u);
+    free(out);
+    return good;
 }
 
 /* On an instance: initialise (parameters and inputs set), run to STOP/2, take the state,
@@ -207,6 +242,10 @@ static inline int driver_session(const DriverOps *ops, void *inst, const DriverA
                 printf("FAIL: the run restored from the state differs from the original\n");
                 good = 0;
             }
+            /* the second half once more, restored again, through the many-steps extension
+             * (the run's inputs set again before every step): the same outputs bit for bit */
+            if (good && ops->steps_many) good = check_steps_many(ops, inst, d, restored, t_half,
+                                                                 n - half, first);
         } else {
             good = 0;
         }

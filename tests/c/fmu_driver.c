@@ -19,14 +19,26 @@
 #include "fmi_import.h"
 
 /* The driver's instance: the library's functions and the component. */
+/* The project's non-standard many-steps call (fmu_src/fmi/fmu_steps.h). */
+typedef int DoStepsFn(void *instance, double t0, double h, size_t n, const unsigned int in_vr[],
+                      size_t k, const double u[], const unsigned int out_vr[], size_t m,
+                      double y[], size_t *done, int *failed);
+
 typedef struct Inst {
     Api api;
     fmi2Component c;
+    DoStepsFn *do_steps; /* NULL if the library does not export it (an FMU built elsewhere) */
 } Inst;
 
 #define X ((Inst *)inst)
 
-static Library load(void *inst, const char *path) { return api_load(path, &X->api); }
+static Library load(void *inst, const char *path)
+{
+    Library lib = api_load(path, &X->api);
+    /* optional: lib_sym, not sym (which exits when a symbol is missing) */
+    if (lib) *(void **)&X->do_steps = lib_sym(lib, "drillstringDoSteps");
+    return lib;
+}
 
 static int instantiate(void *inst, const DriverArgs *d, int *n_error)
 {
@@ -105,12 +117,26 @@ static int reset(void *inst) { return ok(X->api.reset(X->c), "fmi2Reset"); }
 
 static int terminate(void *inst) { return ok(X->api.terminate(X->c), "fmi2Terminate"); }
 
+static int steps_many(void *inst, double t, double h, long n, const unsigned *in_vr, size_t k,
+                      const double *u, const unsigned *vr, size_t nv, double *out)
+{
+    size_t done = 0;
+    int failed = -1;
+    if (!X->do_steps) return -1;
+    const int st = X->do_steps(X->c, t, h, (size_t)n, in_vr, k, u, vr, nv, out, &done, &failed);
+    if (st == 0 && done == (size_t)n && failed == 0) return 1;
+    printf("FAIL: drillstringDoSteps returned %d after %zu of %ld steps (call %d failed)\n", st,
+           done, n, failed);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static const DriverOps ops = {
         "fmi2Instantiate", load,      instantiate, free_instance, enter_init, set_string,
         set_real,          exit_init, step,        get_reals,     get_state,  state_size,
-        serialize,         deserialize, set_state, free_state,    reset,      terminate};
+        serialize,         deserialize, set_state, free_state,    reset,      terminate,
+        steps_many};
     Inst inst;
     return driver_main(argc, argv, "fmu_driver", &ops, &inst);
 }
