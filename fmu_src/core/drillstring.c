@@ -28,6 +28,7 @@ struct DsString {
     double coulomb_scale;    /* sum of weight */
     double *md;              /* true measured depth per node [m] */
     double *len_w;           /* string length each node stands for [m] */
+    double len_total;        /* sum of len_w in ds_string_summary's order (it is constant) */
     /* dynamic scalars */
     long step;               /* solver steps taken */
     double tau_top, beta_top;
@@ -156,6 +157,27 @@ static double normal_force(const DsStringConfig *cfg, const DsSection *q, DsSurv
     double lateral = tension * p.dazi_ds_sin_inc;
     double vertical = tension * p.dinc_ds - w * sin(p.inc);
     return sqrt(lateral * lateral + vertical * vertical);
+}
+
+/* The nodes of ds_string_summary, in its order: section k's nodes below its top node, the
+ * interface at its bottom excluded (the last section's bottom node included); then the
+ * interface nodes (they keep their own omega). */
+static int summary_first(const DsString *s, int k) { return s->grid[k].first_node + (k > 0); }
+static int summary_last(const DsString *s, int k)
+{
+    return s->grid[k].first_node + s->grid[k].n_steps - (k < s->n_sec - 1);
+}
+
+/* The denominator of stuck_fraction: len_w summed over the summary's nodes in its order,
+ * once (len_w is fixed at creation), so the summary at every output point adds only the
+ * stuck nodes. */
+static double summary_total(const DsString *s)
+{
+    double total = 0.0;
+    for (int k = 0; k < s->n_sec; k++)
+        for (int i = summary_first(s, k); i <= summary_last(s, k); i++) total += s->len_w[i];
+    for (int m = 0; m < s->n_sec - 1; m++) total += s->len_w[s->iface[m].node];
+    return total;
 }
 
 DsString *ds_string_create(const DsStringConfig *cfg, const DsSurvey *survey,
@@ -290,6 +312,7 @@ DsString *ds_string_create(const DsStringConfig *cfg, const DsSurvey *survey,
         s->fric[i & 1][i >> 1] /= s->a[i & 1][i >> 1];
         s->a[i & 1][i >> 1] = 0.0;
     }
+    s->len_total = summary_total(s);
     return s;
 }
 
@@ -491,33 +514,76 @@ int ds_string_node_at_md(const DsString *s, double md)
     return (md - s->md[lo] <= s->md[hi] - md) ? lo : hi;
 }
 
+static double node_w(const DsString *s, int i)
+{
+    return 0.5 * (s->a[i & 1][i >> 1] + s->b[i & 1][i >> 1]);
+}
+
+static double min_keep(double w, double wmin) { return w < wmin ? w : wmin; }
+
 DsStringSummary ds_string_summary(const DsString *s)
 {
+    /* Evaluated at every output point, so it avoids a dependent operation per node:
+     * - stuck: the sum of len_w is precomputed and only stuck nodes are added (adding +0.0
+     *   for the others left the sum's bits as they are: the same sum in the same order);
+     * - min_omega: four running minima, taken together at the end. A minimum does not depend
+     *   on the order, except which of +0.0 and -0.0 it keeps: one pass in order keeps the
+     *   first of equal values, and with a zero minimum every value before the first zero is
+     *   positive, so it is the first zero in order (zero, found on the way). */
     const int N = s->n_nodes - 1;
-    double wmin = INFINITY, stuck = 0.0, total = 0.0;
+    const double wc = s->omega_c;
+    const double *len_w = s->len_w;
+    double m0 = INFINITY, m1 = INFINITY, m2 = INFINITY, m3 = INFINITY, stuck = 0.0;
+    double zero = 0.0;
+    int found = 0;
     for (int k = 0; k < s->n_sec; k++) {
-        /* nodes of section k below its top node; interfaces keep their own omega */
-        const DsSectionGrid *g = &s->grid[k];
-        const int i0 = g->first_node + (k > 0 ? 1 : 0), i1 = g->first_node + g->n_steps;
-        for (int i = i0; i <= i1; i++) {
-            if (i == i1 && k < s->n_sec - 1) break;
-            double w = 0.5 * (s->a[i & 1][i >> 1] + s->b[i & 1][i >> 1]);
-            wmin = w < wmin ? w : wmin;
-            stuck += fabs(w) < s->omega_c ? s->len_w[i] : 0.0;
-            total += s->len_w[i];
+        const int i1 = summary_last(s, k);
+        int i = summary_first(s, k);
+        for (; i + 3 <= i1; i += 4) {
+            const double w0 = node_w(s, i), w1 = node_w(s, i + 1);
+            const double w2 = node_w(s, i + 2), w3 = node_w(s, i + 3);
+            m0 = min_keep(w0, m0);
+            m1 = min_keep(w1, m1);
+            m2 = min_keep(w2, m2);
+            m3 = min_keep(w3, m3);
+            if (fabs(w0) < wc) stuck += len_w[i];
+            if (fabs(w1) < wc) stuck += len_w[i + 1];
+            if (fabs(w2) < wc) stuck += len_w[i + 2];
+            if (fabs(w3) < wc) stuck += len_w[i + 3];
+            if (!found) {
+                found = 1;
+                if (w0 == 0.0) zero = w0;
+                else if (w1 == 0.0) zero = w1;
+                else if (w2 == 0.0) zero = w2;
+                else if (w3 == 0.0) zero = w3;
+                else found = 0;
+            }
+        }
+        for (; i <= i1; i++) {
+            const double w = node_w(s, i);
+            m0 = min_keep(w, m0);
+            if (fabs(w) < wc) stuck += len_w[i];
+            if (!found && w == 0.0) {
+                found = 1;
+                zero = w;
+            }
         }
     }
     for (int m = 0; m < s->n_sec - 1; m++) {
-        const int i = s->iface[m].node;
-        double w = s->iface_omega[m];
-        wmin = w < wmin ? w : wmin;
-        stuck += fabs(w) < s->omega_c ? s->len_w[i] : 0.0;
-        total += s->len_w[i];
+        const double w = s->iface_omega[m];
+        m0 = min_keep(w, m0);
+        if (fabs(w) < wc) stuck += len_w[s->iface[m].node];
+        if (!found && w == 0.0) {
+            found = 1;
+            zero = w;
+        }
     }
+    double wmin = min_keep(min_keep(m0, m1), min_keep(m2, m3));
+    if (wmin == 0.0) wmin = zero;
     DsStringSummary r;
     r.omega_bit = s->a[N & 1][N >> 1];
     r.min_omega = wmin;
-    r.stuck_fraction = total > 0.0 ? stuck / total : 0.0;
+    r.stuck_fraction = s->len_total > 0.0 ? stuck / s->len_total : 0.0;
     return r;
 }
 
@@ -527,14 +593,17 @@ double ds_string_energy(const DsString *s)
     const int par = (int)(s->step & 1);
     const double dt = s->dt;
     double e = 0.0;
+    /* the interior nodes of this step's parity, every second node: the same terms in the
+     * same order as a loop over all nodes that skips the other parity (this is evaluated at
+     * every output point); c is 0.5 * Z * dt as the term's left-to-right product forms it */
+    const double *ap = s->a[par], *bp = s->b[par];
     for (int k = 0; k < s->n_sec; k++) {
         const DsSectionGrid *g = &s->grid[k];
-        const double Z = g->Z;
-        for (int j = 1; j < g->n_steps; j++) {
-            int i = g->first_node + j;
-            if ((i & 1) != par) continue;
-            double a = s->a[par][i >> 1], b = s->b[par][i >> 1];
-            e += 0.5 * Z * dt * (a * a + b * b);
+        const double c = 0.5 * g->Z * dt;
+        const int j0 = ((g->first_node + 1) & 1) == par ? 1 : 2;
+        for (int j = j0; j < g->n_steps; j += 2) {
+            const int i = (g->first_node + j) >> 1;
+            e += c * (ap[i] * ap[i] + bp[i] * bp[i]);
         }
     }
     if (par == 0) {
