@@ -15,7 +15,8 @@ beyond the node updates, the FMU's output evaluation included. Ratios first, the
 times with the machine's load (os.getloadavg). Also the observer's 600 s offline run (60000
 points with two inputs each) on both paths.
 
-Usage: .venv/bin/python benchmarks/harness_loop.py [--cells 1000] [--repeat 7]
+Usage: .venv/bin/python benchmarks/harness_loop.py [--cells 1000] [--repeat 7] [--fmu PATH]
+(--fmu: another DrillString.fmu, e.g. one built from an earlier commit; default dist/)
 """
 
 from __future__ import annotations
@@ -45,8 +46,8 @@ def interleaved_best(fns: dict[str, Callable[[], object]], repeat: int) -> dict[
     return best
 
 
-def plant_times(cells: int, repeat: int) -> dict[str, float]:
-    runner = FmuRunner(default_fmu(), instance_name="harness-loop")
+def plant_times(cells: int, repeat: int, fmu: str | None = None) -> dict[str, float]:
+    runner = FmuRunner(fmu or default_fmu(), instance_name="harness-loop")
     start = {"nCells": cells}
     n = int(round(STOP / STEP))
     try:
@@ -98,13 +99,14 @@ def main() -> None:
     p = argparse.ArgumentParser(description="harness loop: time outside the solver")
     p.add_argument("--cells", type=int, default=1000)
     p.add_argument("--repeat", type=int, default=7)
+    p.add_argument("--fmu", default=None, help="DrillString.fmu to measure (default: dist/)")
     args = p.parse_args()
     load0 = os.getloadavg()
-    t = plant_times(args.cells, args.repeat)
+    t = plant_times(args.cells, args.repeat, args.fmu)
     obs = observer_times(max(3, args.repeat // 2))
     load1 = os.getloadavg()
     out = {k: 1.0 - t["solver"] / t[k] for k in ("solver+outputs", "plain", "fast")}
-    print(f"DrillString.fmu, {STOP:g} s at {1 / STEP:g} Hz, nCells = {args.cells}, "
+    print(f"{args.fmu or default_fmu()}, {STOP:g} s at {1 / STEP:g} Hz, nCells = {args.cells}, "
           f"best of {args.repeat}, interleaved")
     print("ratios (same run):")
     print(f"  plain path / fast path            {t['plain'] / t['fast']:.2f}")
