@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="DrillString"
-  guid="{1736e343-395c-433b-ba5c-b8d700ed66f7}"
+  guid="{b19c5a56-eafb-4b3f-94c5-07eaa3ecfa87}"
   description="Torsional dynamics of a deep drill string off bottom (Auriol, Shor, Niculescu, Kazemi, eqs. 1-7): wave equation in Riemann invariants on an exact characteristic grid, Coulomb side-force friction as an inclusion, multi-section string, normal force from a well survey, PI top drive"
   author="drill-string friction estimation project"
   version="0.1.0"

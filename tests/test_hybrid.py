@@ -113,6 +113,18 @@ def test_another_depth_refuses_the_network_and_says_why_mu_s_is_missing():
     assert only_ml.mu_s is None and OBSERVER_SOURCE not in only_ml.reasons["mu_s"]
 
 
+@pytest.mark.parametrize("mode", ["zTorque", "softTorque"])
+def test_a_record_under_another_control_mode_refuses_the_network(mode):
+    """The network was trained under the PI top drive: a mitigated record's spectrum is not
+    one it knows, so its candidate is left out with the control mode named."""
+    sv = {**CASES["1"].start_values, "controlMode": mode}
+    rec = harness.add_noise(harness.simulate(sv, 120.0), 10.0, 0)
+    est = estimate(rec, HybridConfig(sources=(ML_SOURCE,)))
+    assert est.mu_s is None and est.mu_k is not None
+    assert f"controlMode = {mode}" in est.reasons["mu_s"]
+    assert "trained on pi" in est.reasons["mu_s"]
+
+
 def test_a_record_the_rdf_refuses_is_refused_naming_the_rdf():
     rec = harness.simulate(CASES["1"].start_values, 120.0)
     with pytest.raises(EstimationError, match="takes mu_k from the RDF.*tau_surface"):
