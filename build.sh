@@ -102,9 +102,10 @@ AARCH64_CC=${AARCH64_CC-$(command -v aarch64-linux-gnu-gcc || true)}
 EXTENSION=drillstringDoSteps
 # what the DLL may import: the Windows system libraries (msvcrt is the C runtime Windows ships)
 WIN_SYSTEM_DLLS="KERNEL32.dll msvcrt.dll"
-# -ftree-vectorize vectorises the node loop; it changes no result: there is no reassociation
-# (and -std=c99 keeps floating-point contraction off on every target)
-OPT=(-std=c99 -O2 -ftree-vectorize -Wall -Wextra -Werror)
+# -ftree-vectorize vectorises the node loop (and its AVX2 variant, drillstring.h DsSimdPath);
+# it changes no result: there is no reassociation, and -ffp-contract=off keeps every a*b+c two
+# roundings on every target and path (GCC's -std=c99 does so already, Clang's does not)
+OPT=(-std=c99 -O2 -ftree-vectorize -ffp-contract=off -Wall -Wextra -Werror)
 
 find_zig() {
     if [ -z "${ZIG+set}" ]; then

@@ -2,7 +2,17 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+
+/* The AVX2 variant of the step loop (drillstring.h, DsSimdPath): x86-64 with a compiler
+ * that knows the target attribute and <cpuid.h> (GCC, Clang, zig cc, mingw-w64). */
+#if defined(__x86_64__) && defined(__GNUC__)
+#define DS_HAVE_AVX2 1
+#include <cpuid.h>
+#else
+#define DS_HAVE_AVX2 0
+#endif
 
 #define PI 3.14159265358979323846
 #define GRAVITY 9.81
@@ -20,11 +30,11 @@ struct DsString {
     Interface iface[DS_MAX_SECTIONS - 1];
     double dt;
     double mu_s, mu_k, omega_c, damp; /* damp = exp(-k_t*dt) */
+    DsSimdPath simd;                  /* the step loop's compiled variant (not state) */
     double Z_top;
     /* parity-split node storage: node i lives at [i & 1][i >> 1] */
     double *a[2], *b[2];     /* alpha leaving the node downwards, beta leaving it upwards */
     double *fric[2];         /* speed lost per step per unit friction factor [rad/s] */
-    double *weight[2];       /* Coulomb torque per unit friction factor [N*m] */
     double coulomb_scale;    /* sum of weight */
     double *md;              /* true measured depth per node [m] */
     double *len_w;           /* string length each node stands for [m] */
@@ -231,8 +241,8 @@ DsString *ds_string_create(const DsStringConfig *cfg, const DsSurvey *survey,
     }
     const int nn = (int)n_total + 1;
     const size_t half = (size_t)nn / 2 + 2;
-    /* 8 parity-split arrays + md + len_w */
-    s->block = al->calloc_fn(8 * half + 2 * (size_t)nn, sizeof(double));
+    /* 6 parity-split arrays + md + len_w */
+    s->block = al->calloc_fn(6 * half + 2 * (size_t)nn, sizeof(double));
     if (!s->block) {
         al->free_fn(s);
         snprintf(err, errlen, "out of memory for %d grid nodes", nn);
@@ -243,7 +253,6 @@ DsString *ds_string_create(const DsStringConfig *cfg, const DsSurvey *survey,
         s->a[q] = p; p += half;
         s->b[q] = p; p += half;
         s->fric[q] = p; p += half;
-        s->weight[q] = p; p += half;
     }
     s->md = p; p += nn;
     s->len_w = p;
@@ -307,14 +316,46 @@ DsString *ds_string_create(const DsStringConfig *cfg, const DsSurvey *survey,
         }
     }
     for (int i = 0; i < nn; i++) {
-        s->weight[i & 1][i >> 1] = s->fric[i & 1][i >> 1];
         s->coulomb_scale += s->fric[i & 1][i >> 1];
         s->fric[i & 1][i >> 1] /= s->a[i & 1][i >> 1];
         s->a[i & 1][i >> 1] = 0.0;
     }
     s->len_total = summary_total(s);
+    const char *force = getenv("DRILLSTRING_SIMD");
+    s->simd = (force && strcmp(force, "baseline") == 0) ? DS_SIMD_BASELINE : ds_simd_best();
     return s;
 }
+
+DsSimdPath ds_simd_best(void)
+{
+#if DS_HAVE_AVX2
+    /* AVX2 in the CPU (leaf 7 EBX bit 5) and the AVX state enabled by the OS (OSXSAVE, and
+     * XCR0 bits 1-2: SSE and AVX registers saved) */
+    unsigned int a, b, c, d;
+    if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & bit_OSXSAVE) || !(c & bit_AVX))
+        return DS_SIMD_BASELINE;
+    unsigned int xcr0_lo, xcr0_hi;
+    __asm__ volatile("xgetbv" : "=a"(xcr0_lo), "=d"(xcr0_hi) : "c"(0));
+    (void)xcr0_hi;
+    if ((xcr0_lo & 6u) != 6u) return DS_SIMD_BASELINE;
+    if (!__get_cpuid_count(7, 0, &a, &b, &c, &d) || !(b & bit_AVX2)) return DS_SIMD_BASELINE;
+    return DS_SIMD_AVX2;
+#else
+    return DS_SIMD_BASELINE;
+#endif
+}
+
+DsSimdPath ds_string_simd(const DsString *s) { return s->simd; }
+
+int ds_string_set_simd(DsString *s, DsSimdPath path)
+{
+    if (path != DS_SIMD_BASELINE && (path != DS_SIMD_AVX2 || ds_simd_best() != DS_SIMD_AVX2))
+        return -1;
+    s->simd = path;
+    return 0;
+}
+
+const char *ds_simd_name(DsSimdPath path) { return path == DS_SIMD_AVX2 ? "avx2" : "baseline"; }
 
 void ds_string_free(DsString *s, const DsAllocator *al)
 {
@@ -327,6 +368,9 @@ void ds_string_free(DsString *s, const DsAllocator *al)
 
 /* Damping, then the Coulomb inclusion: outside the band the kinetic force; inside, the force
  * that stops the node this step, clipped to the static bound. Neither reverses the speed. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
 static inline double apply_source(double w, double fric, double mu_s, double mu_k,
                                   double omega_c, double damp)
 {
@@ -338,17 +382,51 @@ static inline double apply_source(double w, double fric, double mu_s, double mu_
     return w - copysign(dec, w);
 }
 
-/* Speed lost to the static bound at a node in the band, or 0 when the node is stopped:
- * for the step statistics. */
-static inline void tally(double w_free, double fric, double weight, double mu_s, double omega_c,
-                         double damp, DsStepStats *st)
+/* A node's speed after damping, into the step statistics. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline void tally(double w_free, double damp, DsStepStats *st)
 {
     const double wd = w_free * damp;
-    double aw = fabs(wd);
+    const double aw = fabs(wd);
     st->min_abs_omega = aw < st->min_abs_omega ? aw : st->min_abs_omega;
     st->min_omega = wd < st->min_omega ? wd : st->min_omega;
-    if (aw > omega_c) st->kinetic_weight += weight;
-    else if (aw > mu_s * fric) st->static_weight += weight;
+}
+
+/* tally over n interior nodes, node j's invariants at a[j] and b[j]: four running minima of
+ * each kind (a minimum of finite numbers does not depend on the order but for the sign of a
+ * zero minimum, drillstring.h), so the loop carries no dependency from node to node and
+ * vectorises; the same code on every path. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline void tally_nodes(const double *restrict a, const double *restrict b, int n,
+                               double damp, DsStepStats *acc)
+{
+    double ma[4] = {acc->min_abs_omega, INFINITY, INFINITY, INFINITY};
+    double ms[4] = {acc->min_omega, INFINITY, INFINITY, INFINITY};
+    int k = 0;
+    for (; k + 4 <= n; k += 4) {
+        for (int j = 0; j < 4; j++) {
+            const double wd = 0.5 * (a[k + j] + b[k + j]) * damp;
+            const double aw = fabs(wd);
+            ma[j] = aw < ma[j] ? aw : ma[j];
+            ms[j] = wd < ms[j] ? wd : ms[j];
+        }
+    }
+    for (; k < n; k++) {
+        const double wd = 0.5 * (a[k] + b[k]) * damp;
+        const double aw = fabs(wd);
+        ma[0] = aw < ma[0] ? aw : ma[0];
+        ms[0] = wd < ms[0] ? wd : ms[0];
+    }
+    for (int j = 1; j < 4; j++) {
+        ma[0] = ma[j] < ma[0] ? ma[j] : ma[0];
+        ms[0] = ms[j] < ms[0] ? ms[j] : ms[0];
+    }
+    acc->min_abs_omega = ma[0];
+    acc->min_omega = ms[0];
 }
 
 /* Inlined into its two callers so that with_stats is a constant and the plant's loop carries
@@ -369,33 +447,34 @@ static inline void step_impl(DsString *s, double omega_top, const DsInjection *i
     double *restrict A = s->a[par];
     double *restrict B = s->b[par];
     const double *restrict F = s->fric[par];
-    const double *restrict W = s->weight[par];
     const double *restrict Ao = s->a[par ^ 1];
     const double *restrict Bo = s->b[par ^ 1];
-    if (with_stats) {
-        st->min_abs_omega = st->min_omega = INFINITY;
-        st->kinetic_weight = st->static_weight = 0.0;
-    }
+    /* the statistics accumulate in a local (registers), not through st, which the compiler
+     * must assume may alias the node arrays: a store and reload per node otherwise */
+    DsStepStats acc = {INFINITY, INFINITY};
 
     /* interior nodes 1..N-1 of this parity (interfaces are overwritten below) */
 #define DS_NODE_UPDATE(AS, BS)                                                               \
     do {                                                                                     \
         const double as = (AS), bs = (BS);                                                   \
         const double w0 = 0.5 * (as + bs);                                                   \
-        if (with_stats) tally(w0, F[k], W[k], mu_s, wc, damp, st);                           \
         const double w = apply_source(w0, F[k], mu_s, mu_k, wc, damp);                       \
         const double d = 0.5 * (as - bs);                                                    \
         A[k] = w + d + ia;                                                                   \
         B[k] = w - d + ib;                                                                   \
     } while (0)
+    /* the statistics in a second pass over the same nodes (their minima), so that the update
+     * loop has no reduction and vectorises with statistics too */
     if (par == 0) {
         /* i = 2k reads alpha of 2k-1 = Ao[k-1] and beta of 2k+1 = Bo[k] */
         const int k1 = (N - 1) / 2;
         for (int k = 1; k <= k1; k++) DS_NODE_UPDATE(Ao[k - 1], Bo[k]);
+        if (with_stats) tally_nodes(Ao, Bo + 1, k1, damp, &acc);
     } else {
         /* i = 2k+1 reads alpha of 2k = Ao[k] and beta of 2k+2 = Bo[k+1] */
         const int k1 = (N - 2) / 2;
         for (int k = 0; k <= k1; k++) DS_NODE_UPDATE(Ao[k], Bo[k + 1]);
+        if (with_stats) tally_nodes(Ao, Bo + 1, k1 + 1, damp, &acc);
     }
 #undef DS_NODE_UPDATE
 
@@ -409,7 +488,7 @@ static inline void step_impl(DsString *s, double omega_top, const DsInjection *i
         double zs = f->ZL + f->ZR;
         double w = (f->ZL * aL + f->ZR * bR) / zs;
         double tau = f->ZL * f->ZR * (aL - bR) / zs;
-        if (with_stats) tally(w, F[i >> 1], W[i >> 1], mu_s, wc, damp, st);
+        if (with_stats) tally(w, damp, &acc);
         w = apply_source(w, F[i >> 1], mu_s, mu_k, wc, damp);
         s->iface_omega[m] = w;
         A[i >> 1] = w + tau / f->ZR + ia;                   /* alpha below */
@@ -419,14 +498,14 @@ static inline void step_impl(DsString *s, double omega_top, const DsInjection *i
     /* bit, off bottom: tau(t,L) = 0 so beta = alpha */
     if ((N & 1) == par) {
         double w0 = Ao[(N - 1) >> 1];
-        if (with_stats) tally(w0, F[N >> 1], W[N >> 1], mu_s, wc, damp, st);
+        if (with_stats) tally(w0, damp, &acc);
         double w = apply_source(w0, F[N >> 1], mu_s, mu_k, wc, damp);
         A[N >> 1] = B[N >> 1] = w + ia;
     }
 
     /* top: the node moves with the top drive; alpha(t,0) = 2*omega_td - beta(t,0) */
     if (par == 0) {
-        if (with_stats) tally(omega_top, F[0], W[0], mu_s, wc, damp, st);
+        if (with_stats) tally(omega_top, damp, &acc);
         double w = apply_source(omega_top, F[0], mu_s, mu_k, wc, damp);
         double beta0 = Bo[0] + (w - omega_top) + ib;
         double alpha0 = 2.0 * omega_top - beta0 + inj->top_alpha;
@@ -435,18 +514,59 @@ static inline void step_impl(DsString *s, double omega_top, const DsInjection *i
         s->beta_top = beta0;
         s->tau_top = 0.5 * s->Z_top * (alpha0 - beta0);
     }
+    if (with_stats) *st = acc;
     s->step = n;
 }
 
-void ds_string_step(DsString *s, double omega_top, const DsInjection *inj)
+/* The compiled variants (drillstring.h, DsSimdPath): the same step_impl inlined into a
+ * function for each target. */
+static void step_baseline(DsString *s, double omega_top, const DsInjection *inj)
 {
     step_impl(s, omega_top, inj, NULL, 0);
+}
+
+static void step_stats_baseline(DsString *s, double omega_top, const DsInjection *inj,
+                                DsStepStats *stats)
+{
+    step_impl(s, omega_top, inj, stats, 1);
+}
+
+#if DS_HAVE_AVX2
+__attribute__((target("avx2"))) static void step_avx2(DsString *s, double omega_top,
+                                                      const DsInjection *inj)
+{
+    step_impl(s, omega_top, inj, NULL, 0);
+}
+
+__attribute__((target("avx2"))) static void step_stats_avx2(DsString *s, double omega_top,
+                                                            const DsInjection *inj,
+                                                            DsStepStats *stats)
+{
+    step_impl(s, omega_top, inj, stats, 1);
+}
+#endif
+
+void ds_string_step(DsString *s, double omega_top, const DsInjection *inj)
+{
+#if DS_HAVE_AVX2
+    if (s->simd == DS_SIMD_AVX2) {
+        step_avx2(s, omega_top, inj);
+        return;
+    }
+#endif
+    step_baseline(s, omega_top, inj);
 }
 
 void ds_string_step_stats(DsString *s, double omega_top, const DsInjection *inj,
                           DsStepStats *stats)
 {
-    step_impl(s, omega_top, inj, stats, 1);
+#if DS_HAVE_AVX2
+    if (s->simd == DS_SIMD_AVX2) {
+        step_stats_avx2(s, omega_top, inj, stats);
+        return;
+    }
+#endif
+    step_stats_baseline(s, omega_top, inj, stats);
 }
 
 double ds_string_coulomb_scale(const DsString *s) { return s->coulomb_scale; }

@@ -84,16 +84,30 @@ typedef struct DsInjection {
 /* Advance one solver step with the top-node speed omega_top at the new time level. */
 void ds_string_step(DsString *s, double omega_top, const DsInjection *inj);
 
-/* What the friction did in one step, for an adaptive observer: the smallest |omega| among the
- * nodes updated, and the Coulomb torque per unit friction factor [N*m] of the nodes where the
- * kinetic force acted and of those where the static bound held back a node in the band (only
- * there does mu_s change anything). */
+/* The compiled variants of the step loop. The same C source compiled for the baseline ISA
+ * (x86-64: SSE2; aarch64: NEON) and, on x86-64 with GCC or Clang, for AVX2 (4 doubles a
+ * lane instead of 2). Every node's update is the same sequence of IEEE operations in both (no
+ * FMA: AVX2 does not include it and the build turns contraction off; the sums and minima of
+ * the statistics stay in order), so the results are bit-identical; tests force each path. A
+ * new string takes the best its CPU supports, or the baseline when the environment variable
+ * DRILLSTRING_SIMD is "baseline". */
+typedef enum { DS_SIMD_BASELINE = 0, DS_SIMD_AVX2 = 1 } DsSimdPath;
+/* The best path this build and CPU can run. */
+DsSimdPath ds_simd_best(void);
+/* The path a string runs; set another (returns -1, leaving it, when this CPU cannot run it). */
+DsSimdPath ds_string_simd(const DsString *s);
+int ds_string_set_simd(DsString *s, DsSimdPath path);
+/* "baseline" or "avx2". */
+const char *ds_simd_name(DsSimdPath path);
+
+/* Where the string's speeds were in one step, for an adaptive observer and the switching
+ * control mode: the smallest |omega| and the signed minimum of omega among the nodes updated
+ * (after damping, before friction: the branch the friction law took; kinetic everywhere when
+ * min_omega exceeds omega_c). Minima of finite numbers: they do not depend on the order of the
+ * nodes (but for which zero of a signed zero minimum is kept, which no comparison sees). */
 typedef struct DsStepStats {
     double min_abs_omega;
-    double min_omega;       /* signed minimum of the same speeds (the branch the friction law
-                             * took: kinetic everywhere when it exceeds omega_c) */
-    double kinetic_weight;
-    double static_weight;
+    double min_omega;
 } DsStepStats;
 
 /* ds_string_step that also fills *stats (a little slower). */

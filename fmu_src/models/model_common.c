@@ -106,8 +106,8 @@ void *model_create(const FmuEnv *env, size_t size, const ModelStringParams *sp,
 
 void model_log_grid(const DsString *s, const FmuEnv *env)
 {
-    env->log(env, FMU_LOG_OK, "logEvents", "grid: %d nodes, solver step %.6g s",
-             ds_string_n_nodes(s), ds_string_dt(s));
+    env->log(env, FMU_LOG_OK, "logEvents", "grid: %d nodes, solver step %.6g s, step loop %s",
+             ds_string_n_nodes(s), ds_string_dt(s), ds_simd_name(ds_string_simd(s)));
     for (int k = 0; k < ds_string_n_sections(s); k++) {
         const DsSectionGrid *g = ds_string_section(s, k);
         double true_len = ds_string_node_md(s, g->first_node + g->n_steps) -

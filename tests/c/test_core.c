@@ -6,6 +6,8 @@
  *   b. energy bookkeeping of the free top drive coupled to the string (rig.c's scheme)
  *   c. survey evaluation (built-in Well B, the same stations from CSV, malformed CSVs)
  *   d. validation messages of ds_string_create
+ *   e. the control modes (test_control_modes)
+ *   f. the step loop's compiled variants (baseline, AVX2) agree bit for bit
  */
 #define _POSIX_C_SOURCE 200809L /* mkdtemp, unlink, rmdir for the temporary CSV files */
 
@@ -642,6 +644,61 @@ static void test_control_modes(void)
     }
 }
 
+/* ------------------------------------------------------------------ f. SIMD paths */
+
+/* The same string stepped on each compiled variant of the step loop (drillstring.h,
+ * DsSimdPath) through stick-slip, with an observer's injection and the step statistics on
+ * every other step: every statistic and the whole state equal bit for bit. */
+static void test_simd_paths(void)
+{
+    printf("\n== f. step loop variants: baseline against %s\n", ds_simd_name(ds_simd_best()));
+    DsSurvey sv[2];
+    DsStringConfig cfg = ref_config();
+    DsString *s[2] = {make_string(&cfg, &sv[0]), make_string(&cfg, &sv[1])};
+    check(ds_string_set_simd(s[0], DS_SIMD_BASELINE) == 0 &&
+              ds_string_simd(s[0]) == DS_SIMD_BASELINE,
+          "a string can be set to the baseline path");
+    check(ds_string_set_simd(s[1], ds_simd_best()) == 0 && ds_string_simd(s[1]) == ds_simd_best(),
+          "and to the best path of this CPU (%s)", ds_simd_name(ds_simd_best()));
+    if (ds_simd_best() == DS_SIMD_BASELINE)
+        check(ds_string_set_simd(s[1], DS_SIMD_AVX2) == -1, "AVX2 is refused on this CPU");
+    const double dt = ds_string_dt(s[0]);
+    int stats_equal = 1;
+    long n_steps = (long)(60.0 / dt);
+    for (long n = 0; n < n_steps; n++) {
+        const double t = (double)n * dt;
+        /* a ramp to 60 rpm over 5 s: breakaway, then stick-slip */
+        const double omega_top = 2.0 * PI * (t < 5.0 ? t / 5.0 : 1.0);
+        const DsInjection inj = {1e-4 * sin(t), -2e-4 * cos(t), 1e-3 * sin(3.0 * t), 5e-4};
+        if (n & 1) {
+            DsStepStats st[2];
+            for (int k = 0; k < 2; k++) ds_string_step_stats(s[k], omega_top, &inj, &st[k]);
+            stats_equal &= memcmp(&st[0], &st[1], sizeof st[0]) == 0;
+        } else {
+            for (int k = 0; k < 2; k++) ds_string_step(s[k], omega_top, &inj);
+        }
+    }
+    check(stats_equal, "step statistics equal bit for bit over %ld steps", n_steps);
+    const size_t nb = ds_string_state_size(s[0]);
+    unsigned char *buf[2] = {malloc(nb), malloc(nb)};
+    if (!buf[0] || !buf[1]) {
+        fprintf(stderr, "out of memory\n");
+        exit(99);
+    }
+    for (int k = 0; k < 2; k++) ds_string_state_save(s[k], buf[k]);
+    DsStringSummary q0 = ds_string_summary(s[0]), q1 = ds_string_summary(s[1]);
+    check(memcmp(buf[0], buf[1], nb) == 0, "the state after 60 s equal bit for bit (%zu bytes)", nb);
+    check(q0.stuck_fraction > 0.0 && q0.min_omega < ds_string_omega_c(s[0]),
+          "the run went through the stick band (stuck fraction %.3f at the end, min omega %.3g "
+          "rad/s)", q0.stuck_fraction, q0.min_omega);
+    check(memcmp(&q0, &q1, sizeof q0) == 0, "summary equal bit for bit");
+    for (int k = 0; k < 2; k++) {
+        free(buf[k]);
+        ds_string_free(s[k], &AL);
+        ds_survey_free(&sv[k], &AL);
+    }
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
@@ -656,6 +713,7 @@ int main(void)
     test_survey();
     test_validation();
     test_control_modes();
+    test_simd_paths();
     rmdir(tmpdir);
     printf("\ntest_core: %d passed, %d failed\n", n_pass, n_fail);
     return n_fail > 100 ? 100 : n_fail;
