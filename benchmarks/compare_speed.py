@@ -2,7 +2,7 @@
 
 Runs ``workflows.compare.run_compare`` from scratch (the same job as ``python -m harness compare
 --runs 75 --out DIR``: local dask cluster, one worker per core by default, report and figures
-included) and prints the wall time against the 15-minute target, the machine's load average
+included) and prints the wall time against the 3-minute target (issue 17; it was 15 minutes before), the machine's load average
 before and after (the machine may be shared: the figure depends on it), the time per case, the
 summed time of each estimator, and the resulting table.
 
@@ -28,7 +28,7 @@ from workflows.cases import CASES, N_RUNS  # noqa: E402
 from workflows.compare import CompareConfig, run_compare  # noqa: E402
 from workflows.report import summary_table  # noqa: E402
 
-TARGET_S = 15 * 60.0
+TARGET_S = 3 * 60.0
 
 
 def _uptime() -> str:
