@@ -35,7 +35,7 @@ struct DsString {
     /* parity-split node storage: node i lives at [i & 1][i >> 1] */
     double *a[2], *b[2];     /* alpha leaving the node downwards, beta leaving it upwards */
     double *fric[2];         /* speed lost per step per unit friction factor [rad/s] */
-    double coulomb_scale;    /* sum of weight */
+    double coulomb_scale;    /* Coulomb torque of the string per unit friction factor [N*m] */
     double *md;              /* true measured depth per node [m] */
     double *len_w;           /* string length each node stands for [m] */
     double len_total;        /* sum of len_w in ds_string_summary's order (it is constant) */
