@@ -358,7 +358,7 @@ class FmuRunner:
         vrs = [self.vr(name) for name in outputs]
         data = np.empty((n + 1, len(vrs)))
         if inputs is None and getattr(self.fmu, "fmiCallLogger", None) is None and vrs:
-            self._run_loop(data, n, step, vrs)
+            self.step_loop(data, step, vrs)
             return self._finish_run(data, n, step, outputs)
         get_real = self.fmu.getReal
         data[0] = get_real(vrs)
@@ -389,11 +389,6 @@ class FmuRunner:
             values={name: data[:, j].copy() for j, name in enumerate(outputs)},
             calculated=calc,
         )
-
-    def _run_loop(self, data: np.ndarray, n: int, step: float, vrs: Sequence[int]) -> None:
-        """The stepping loop of :meth:`run` without inputs: :meth:`step_loop` into ``data``."""
-        assert data.shape[0] == n + 1
-        self.step_loop(data, step, vrs)
 
     def step_loop(self, data: np.ndarray, step: float, out_vrs: Sequence[int],
                   in_vrs: Sequence[int] = (), u: np.ndarray | None = None,

@@ -561,6 +561,19 @@ FmuStatus fmu_do_step(FmuInstance *in, const char *fn, double t, double h)
     return publish_outputs(in, frac);
 }
 
+/* One call's status into the loop's worst; 1 when it ends the loop (above Warning), naming
+ * the call in *failed. */
+static int steps_status(FmuStatus st, int which, FmuStatus *worst, int *failed)
+{
+    if (st > FMU_WARNING) {
+        if (failed) *failed = which;
+        *worst = st;
+        return 1;
+    }
+    if (st > *worst) *worst = st;
+    return 0;
+}
+
 /* The loop of fmu_do_steps: through the layer's calls, not fmu_set/fmu_do_step/fmu_get
  * directly, so that each step is exactly the importer's fmiXSetReal/DoStep/GetReal sequence of
  * that FMI version (its value references, its argument checks, its messages). */
@@ -579,30 +592,16 @@ FmuStatus fmu_do_steps(FmuInstance *in, const char *fn, const FmuStepCalls *call
                         ULL(m));
     FmuStatus worst = FMU_OK;
     for (size_t i = 0; i < n; i++) {
-        FmuStatus st;
-        if (k > 0) {
-            st = calls->set_real(calls->layer, in_vr, k, u + i * k);
-            if (st > FMU_WARNING) {
-                if (failed) *failed = FMU_STEPS_SET;
-                return st;
-            }
-            if (st > worst) worst = st;
-        }
+        if (k > 0 && steps_status(calls->set_real(calls->layer, in_vr, k, u + i * k),
+                                  FMU_STEPS_SET, &worst, failed))
+            return worst;
         /* t0 + i*h, as a master computes it: no sum of steps that drifts */
-        st = calls->do_step(calls->layer, t0 + (double)i * h, h);
-        if (st > FMU_WARNING) {
-            if (failed) *failed = FMU_STEPS_STEP;
-            return st;
-        }
-        if (st > worst) worst = st;
-        if (m > 0) {
-            st = calls->get_real(calls->layer, out_vr, m, y + i * m);
-            if (st > FMU_WARNING) {
-                if (failed) *failed = FMU_STEPS_GET;
-                return st;
-            }
-            if (st > worst) worst = st;
-        }
+        if (steps_status(calls->do_step(calls->layer, t0 + (double)i * h, h), FMU_STEPS_STEP,
+                         &worst, failed))
+            return worst;
+        if (m > 0 && steps_status(calls->get_real(calls->layer, out_vr, m, y + i * m),
+                                  FMU_STEPS_GET, &worst, failed))
+            return worst;
         if (done) *done = i + 1;
     }
     fmu_log_call(in, "%s: %llu steps of %g s from t = %g s", fn, ULL(n), h, t0);
