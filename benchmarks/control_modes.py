@@ -77,9 +77,16 @@ def _estimators(start: dict[str, Any], snr: float) -> None:
             def rel(v: float | None, true: float) -> str:
                 return "None" if v is None else f"{v:.4f} ({100 * (v / true - 1):+.2f}%)"
 
+            def obs_rel(k: str, true: float) -> str:
+                # a refused value (a mitigation mode, steady rotation) is in the diagnostics
+                v = getattr(obs, k)
+                held = obs.diagnostics.get(f"{k}_unidentified")
+                return rel(v, true) if v is not None or held is None else \
+                    f"None (held back: {rel(held, true)})"
+
             print(f"{mode:>10} {label:>10}: RDF mu_k {rel(rdf.mu_k, truth.mu_k)}; observer mu_s "
-                  f"{rel(obs.mu_s, truth.mu_s)}, mu_k {rel(obs.mu_k, truth.mu_k)} "
-                  f"({t_obs:.1f} s){'' if obs.mu_s is not None else ' ' + str(obs.reasons)}")
+                  f"{obs_rel('mu_s', truth.mu_s)}, mu_k {obs_rel('mu_k', truth.mu_k)} "
+                  f"({t_obs:.1f} s){'' if not obs.reasons else ' ' + str(obs.reasons)}")
             print(f"{'':>22}ML: {ml_text}")
 
 

@@ -78,6 +78,19 @@ SYSTEMATIC_SCALE = 0.01
 #: A record shorter than this share of the calibration's record length identifies nothing:
 #: its adaptation has not settled as the calibrated ones had.
 CALIBRATED_SHARE = 0.9
+#: Top-drive control modes under which the adaptation laws were measured off by up to a third
+#: (docs/model.md, "The estimators on records of each mode"): the observer identifies nothing
+#: from a record that says it was made under one of them.
+MITIGATION_MODES = ("softTorque", "zTorque", "switching")
+
+
+def _control_mode(get: Any) -> str | None:
+    """The record's (or plant start values') controlMode, None when it does not say."""
+    try:
+        mode = get("controlMode")
+    except KeyError:
+        return None
+    return str(mode)
 
 
 @dataclass
@@ -231,7 +244,8 @@ def _parameter(runner: FmuRunner, start: Mapping[str, StartValue], name: str) ->
 def _finish(history: dict[str, np.ndarray], start: Mapping[str, StartValue],
             cfg: ObserverConfig, runtime: float, mode: str, runner: FmuRunner,
             inputs: tuple[np.ndarray, np.ndarray, float],
-            zero: TorqueZero | None = None) -> FrictionEstimate:
+            zero: TorqueZero | None = None,
+            control_mode: str | None = None) -> FrictionEstimate:
     """The estimate: the limit of the adaptation, with mu_s and mu_k refined by the start-up
     stage."""
     t0 = _time.perf_counter()
@@ -275,6 +289,14 @@ def _finish(history: dict[str, np.ndarray], start: Mapping[str, StartValue],
                 f"so the observer identifies nothing from less than "
                 f"{CALIBRATED_SHARE * float(calibrated_s):g} s (the unsettled value is in the "
                 "diagnostics)")
+    if control_mode in MITIGATION_MODES:
+        for k in estimates:
+            estimates[k] = None
+            reasons[k] = (
+                f"the record was made under controlMode = {control_mode}: the adaptation laws "
+                "are gated on the stick-slip of a PI top drive and were measured off by up to a "
+                "third under the mitigation modes (docs/model.md); the value is in the "
+                "diagnostics, the RDF's mu_k holds under every mode")
     intervals = {k: cal.interval(k, v, scales[k]) for k, v in estimates.items() if v is not None}
     diag: dict[str, Any] = {
         "mode": mode,
@@ -333,7 +355,8 @@ def estimate(record: Record, config: ObserverConfig | None = None) -> FrictionEs
         ``mu_s``, ``mu_k`` with their intervals (``omega_c`` None: known, not estimated; mu_s
         None with ``reasons["mu_s"]`` when the window shows no stick-slip (unless the start-up
         stage pinned it at full weight), both None when the
-        record is shorter than 90% of the records the intervals are calibrated on (600 s);
+        record is shorter than 90% of the records the intervals are calibrated on (600 s) or
+        says it was made under a mitigation control mode (:data:`MITIGATION_MODES`);
         the values are then in ``diagnostics["mu_s_unidentified"]``,
         ``["mu_k_unidentified"]``). ``diagnostics``: ``history``
         (time [s] and every sample of mu_s_hat, mu_k_hat, omega_bit_hat [rad/s],
@@ -355,7 +378,7 @@ def estimate(record: Record, config: ObserverConfig | None = None) -> FrictionEs
     history = run_offline(record, start, runner)
     return _finish(history, start, cfg, _time.perf_counter() - t0, "offline", runner,
                    (record.tau_m, record.omega_td, float(record.sample_rate)),
-                   torque_zero(record))
+                   torque_zero(record), _control_mode(record.parameter))
 
 
 @dataclass
@@ -427,5 +450,6 @@ def estimate_online(
     full.setdefault("mu_k_0", float(runner.get_real(["mu_k_0"])[0]))
     seen = res.inputs["observer"]
     est = _finish(history, full, cfg, _time.perf_counter() - t0, "online", runner,
-                  (seen["tau_m_meas"], seen["omega_td_meas"], 1.0 / step))
+                  (seen["tau_m_meas"], seen["omega_td_meas"], 1.0 / step),
+                  control_mode=_control_mode(plant_start_values.__getitem__))
     return OnlineRun(estimate=est, result=res)

@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 import scipy.signal
 
+import harness
 from harness.fmu import FmuError
 from workflows.cases import CASES
 from reference import RPM, Section
@@ -202,3 +203,18 @@ def test_ml_domain_checks_the_control_mode_only_when_the_record_gives_it(records
     # rig data say nothing of the rig's controller: not a difference
     without = {k: v for k, v in records["zTorque"].parameters.items() if k != "controlMode"}
     assert dom.differences(without) == []
+
+
+@pytest.mark.parametrize("mode", ["softTorque", "switching"])
+def test_the_observer_identifies_nothing_under_a_mitigation_mode(mode):
+    """Measured off by up to a third under these modes (docs/model.md): None with the mode
+    named, the value held back in the diagnostics; the same record under pi is estimated."""
+    from estimators import get_estimator
+    from estimators.observer import MITIGATION_MODES
+
+    assert mode in MITIGATION_MODES
+    sv = {**CASES["1"].start_values, "controlMode": mode}
+    est = get_estimator("observer")(harness.simulate(sv, 600.0))
+    assert est.mu_s is None and est.mu_k is None
+    assert f"controlMode = {mode}" in est.reasons["mu_k"]
+    assert est.diagnostics["mu_k_unidentified"] is not None
