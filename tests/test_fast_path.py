@@ -8,6 +8,10 @@ plain fmi2SetReal/fmi2DoStep/fmi2GetReal calls it replaces in the harness's loop
 - An input the FMU refuses half-way: the same FmuError (call, messages), the same steps done,
   the same samples before it; the instance accepts a new run afterwards.
 - A binary without the symbol (an FMU built elsewhere) falls back to the plain calls.
+- What the loop does not read: at its inner points the FMU computes only the outputs the
+  loop reads (fmu_src/fmi/fmu_instance.c, fmu_do_steps), so every output an importer can read
+  after the call, complete or stopped by a refused input, and every step after it, are
+  checked against the plain calls.
 """
 
 from __future__ import annotations
@@ -191,3 +195,61 @@ def test_without_the_symbol_the_plain_calls_are_made(plant, monkeypatch):
     plant.step_loop(fallback, 0.01, vrs)
     assert np.array_equal(with_ext, fallback)
     assert FAST_PATH_SYMBOL == "drillstringDoSteps"
+
+
+def _real_outputs(runner: FmuRunner) -> list[str]:
+    return [v.name for v in runner.md.modelVariables
+            if v.causality == "output" and v.type == "Real"]
+
+
+def _all_outputs(runner: FmuRunner) -> np.ndarray:
+    return np.array(runner.get_real(_real_outputs(runner)))
+
+
+@pytest.mark.parametrize("read", [["omega_td"], [], ["energy", "tau_surface"]])
+def test_what_the_loop_does_not_read_is_complete_after_it(plant, read):
+    """The loop reads one output (or none, or energy): afterwards every Real output, and every
+    output of the off-grid and tiny steps that follow (interpolated between, or reusing, the
+    loop's last snapshots), equals the plain calls'."""
+    names = _real_outputs(plant)
+    assert {"energy", "stuck_fraction", "min_omega", "omega_bit"} <= set(names)
+    vrs = [plant.vr(x) for x in read]
+
+    def run() -> list[np.ndarray]:
+        plant.start(CASE_1)
+        data = np.empty((3001, len(vrs)))
+        plant.step_loop(data, 0.01, vrs)  # 30 s: into stick-slip
+        seen = [data, _all_outputs(plant)]
+        for h in (0.0037, 1e-9, 0.0063, 0.02):
+            plant.do_step(h)
+            seen.append(_all_outputs(plant))
+        return seen
+
+    fast, plain = _both(plant, run)
+    for a, b in zip(fast, plain):
+        assert np.array_equal(a, b)
+    assert np.all(np.isfinite(fast[1]))
+    after = dict(zip(names, fast[1]))
+    assert after["stuck_fraction"] > 0.0 or after["min_omega"] < after["omega_bit"]
+
+
+def test_a_refused_input_leaves_every_output_complete(plant):
+    """tau_m_in refused at step 400 of a torqueInput run that reads only omega_td: the FMU is
+    left at the last inner point, and every output there equals the plain calls'."""
+    n, h = 1000, 0.01
+    u = np.full((n, 1), 9000.0)
+    u[400, 0] = float("inf")
+    vrs = [plant.vr("omega_td")]
+
+    def run() -> tuple[FmuError, np.ndarray, np.ndarray]:
+        plant.start(dict(CASE_1, controlMode="torqueInput"))
+        data = np.empty((n + 1, 1))
+        err = _error_of(lambda: plant.step_loop(data, h, vrs, [plant.vr("tau_m_in")], u))
+        return err, data, _all_outputs(plant)
+
+    (ef, df, of), (ep, dp, op) = _both(plant, run)
+    assert ef.steps_done == ep.steps_done == 400
+    assert ef.messages == ep.messages and "tau_m_in" in ef.messages[0], ef.messages
+    assert np.array_equal(df[:401], dp[:401])
+    assert np.array_equal(of, op)
+    assert np.all(np.isfinite(of))

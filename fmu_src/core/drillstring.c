@@ -650,7 +650,6 @@ DsStringSummary ds_string_summary(const DsString *s)
      *   on the order, except which of +0.0 and -0.0 it keeps: one pass in order keeps the
      *   first of equal values, and with a zero minimum every value before the first zero is
      *   positive, so it is the first zero in order (zero, found on the way). */
-    const int N = s->n_nodes - 1;
     const double wc = s->omega_c;
     const double *len_w = s->len_w;
     double m0 = INFINITY, m1 = INFINITY, m2 = INFINITY, m3 = INFINITY, stuck = 0.0;
@@ -701,10 +700,16 @@ DsStringSummary ds_string_summary(const DsString *s)
     double wmin = min_keep(min_keep(m0, m1), min_keep(m2, m3));
     if (wmin == 0.0) wmin = zero;
     DsStringSummary r;
-    r.omega_bit = s->a[N & 1][N >> 1];
+    r.omega_bit = ds_string_omega_bit(s);
     r.min_omega = wmin;
     r.stuck_fraction = s->len_total > 0.0 ? stuck / s->len_total : 0.0;
     return r;
+}
+
+double ds_string_omega_bit(const DsString *s)
+{
+    const int N = s->n_nodes - 1;
+    return s->a[N & 1][N >> 1];
 }
 
 double ds_string_energy(const DsString *s)

@@ -146,6 +146,9 @@ typedef struct DsStringSummary {
     double stuck_fraction;  /* share of string length with |omega| < omega_c [-] */
 } DsStringSummary;
 DsStringSummary ds_string_summary(const DsString *s);
+/* The bit's speed [rad/s] alone: ds_string_summary's omega_bit without its pass over the
+ * string. */
+double ds_string_omega_bit(const DsString *s);
 
 /* Energy stored in the string [J]: 1/2*rho*J*omega^2 + tau^2/(2*G*J) integrated, evaluated on
  * the nodes of the latest step (each carries 2 dx of both invariants; boundaries and interfaces

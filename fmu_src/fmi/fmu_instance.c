@@ -36,6 +36,14 @@ struct FmuInstance {
     long n_done;                 /* solver steps taken */
     long snap_prev_n, snap_cur_n;
     int init_current;            /* Initialization Mode: the model reflects the variables */
+    /* fmu_do_steps' inner points (see there): wanted maps the variable struct's bytes to
+     * "read by the loop's get", learnt from its first point (learn_wanted); while
+     * inner_point, a snapshot on a grid time asks the model for those outputs only, and
+     * snap_cur_partial says snap_cur holds only them */
+    unsigned char *wanted;
+    int learn_wanted, inner_point, snap_cur_partial;
+    size_t *real_out;            /* offsets of the Real outputs, n_real_out of them */
+    size_t n_real_out;
 };
 
 /* ------------------------------------------------------------------ logging */
@@ -167,6 +175,17 @@ static void free_model(FmuInstance *in)
     in->model = NULL;
 }
 
+static void free_buffers(FmuInstance *in)
+{
+    mem_free(in, in->vars);
+    mem_free(in, in->snap_prev);
+    mem_free(in, in->snap_cur);
+    mem_free(in, in->wanted);
+    mem_free(in, in->real_out);
+    mem_free(in, in->resource_dir);
+    mem_free(in, in->name);
+}
+
 static const char *type_name(const FmuInstance *in, FmuVarType t)
 {
     static const char *neutral[] = {"Real", "Integer", "Enumeration", "Boolean", "String"};
@@ -208,37 +227,40 @@ static const FmuVar *lookup(FmuInstance *in, unsigned vr, unsigned types, const 
 
 /* ------------------------------------------------------------------ outputs */
 
-static void copy_real_outputs(const FmuInstance *in, unsigned char *dst, const unsigned char *src)
+/* The outputs at the model's current state into snap (the Real outputs; the calculated
+ * parameters stay in vars). partial: only those in the wanted map (fmu_do_steps). */
+static void snapshot(FmuInstance *in, unsigned char *snap, int partial)
 {
-    const FmuModel *m = in->m;
-    for (size_t i = 0; i < m->n_vars; i++) {
-        const FmuVar *v = &m->vars[i];
-        if (v->type == FMU_REAL && v->causality == FMU_OUTPUT)
-            memcpy(dst + v->offset, src + v->offset, sizeof(double));
+    in->m->outputs(in->model, in->vars, partial ? in->wanted : NULL);
+    for (size_t j = 0; j < in->n_real_out; j++) {
+        const size_t at = in->real_out[j];
+        memcpy(snap + at, in->vars + at, sizeof(double));
     }
 }
 
-static void snapshot(FmuInstance *in, unsigned char *snap)
+static const char *real_output_name(const FmuInstance *in, size_t offset)
 {
-    in->m->outputs(in->model, in->vars);
-    copy_real_outputs(in, snap, in->vars);
+    for (size_t i = 0; i < in->m->n_vars; i++)
+        if (in->m->vars[i].type == FMU_REAL && in->m->vars[i].offset == offset)
+            return in->m->vars[i].name;
+    return "?";
 }
 
 static FmuStatus publish_outputs(FmuInstance *in, double w)
 {
     /* w = weight of the later snapshot; both snapshots hold real outputs only */
-    const FmuModel *m = in->m;
-    for (size_t i = 0; i < m->n_vars; i++) {
-        const FmuVar *v = &m->vars[i];
-        if (v->type != FMU_REAL || v->causality != FMU_OUTPUT) continue;
-        double a = *(double *)(in->snap_prev + v->offset), b = *(double *)(in->snap_cur + v->offset);
+    for (size_t j = 0; j < in->n_real_out; j++) {
+        const size_t at = in->real_out[j];
+        double a, b;
+        memcpy(&a, in->snap_prev + at, sizeof a);
+        memcpy(&b, in->snap_cur + at, sizeof b);
         double x = w >= 1.0 ? b : (1.0 - w) * a + w * b;
         if (!isfinite(x)) {
             in->state = FMU_FAILED;
             return fmu_fail(in, "output %s is not finite (%g) at t = %g s; the step is rejected",
-                            v->name, x, in->time);
+                            real_output_name(in, at), x, in->time);
         }
-        *(double *)(in->vars + v->offset) = x;
+        memcpy(in->vars + at, &x, sizeof x);
     }
     return FMU_OK;
 }
@@ -317,17 +339,20 @@ FmuInstance *fmu_instantiate(const FmuHost *host, const char *fn, const char *in
     in->vars = mem(in, m->vars_size);
     in->snap_prev = mem(in, m->vars_size);
     in->snap_cur = mem(in, m->vars_size);
+    in->wanted = mem(in, m->vars_size);
+    for (size_t i = 0; i < m->n_vars; i++)
+        in->n_real_out += m->vars[i].type == FMU_REAL && m->vars[i].causality == FMU_OUTPUT;
+    in->real_out = mem(in, (in->n_real_out ? in->n_real_out : 1) * sizeof(size_t));
     if (!in->name || (resource_dir && !in->resource_dir) || !in->vars || !in->snap_prev ||
-        !in->snap_cur) {
+        !in->snap_cur || !in->wanted || !in->real_out) {
         fmu_fail(in, "%s: out of memory", fn);
-        mem_free(in, in->name);
-        mem_free(in, in->resource_dir);
-        mem_free(in, in->vars);
-        mem_free(in, in->snap_prev);
-        mem_free(in, in->snap_cur);
+        free_buffers(in);
         host->free_fn(in);
         return NULL;
     }
+    for (size_t i = 0, j = 0; i < m->n_vars; i++)
+        if (m->vars[i].type == FMU_REAL && m->vars[i].causality == FMU_OUTPUT)
+            in->real_out[j++] = m->vars[i].offset;
     set_start_values(in);
     in->state = FMU_INSTANTIATED;
     fmu_log_call(in, "%s: %s, resources '%s'", fn, m->name,
@@ -340,11 +365,7 @@ void fmu_free_instance(FmuInstance *in)
     if (!in) return;
     fmu_log_call(in, "free instance");
     free_model(in);
-    mem_free(in, in->vars);
-    mem_free(in, in->snap_prev);
-    mem_free(in, in->snap_cur);
-    mem_free(in, in->resource_dir);
-    mem_free(in, in->name);
+    free_buffers(in);
     in->host.free_fn(in);
 }
 
@@ -379,7 +400,8 @@ static FmuStatus build_model(FmuInstance *in, const char *fn)
                         in->m->name);
     in->dt = in->m->solver_step(in->model);
     in->n_done = 0;
-    snapshot(in, in->snap_cur);
+    snapshot(in, in->snap_cur, 0);
+    in->snap_cur_partial = 0;
     memcpy(in->snap_prev, in->snap_cur, in->m->vars_size);
     in->snap_prev_n = in->snap_cur_n = 0;
     FmuStatus st = publish_outputs(in, 1.0);
@@ -420,6 +442,7 @@ FmuStatus fmu_reset(FmuInstance *in, const char *fn)
     memset(in->snap_cur, 0, in->m->vars_size);
     in->t_start = in->time = in->dt = 0.0;
     in->n_done = in->snap_prev_n = in->snap_cur_n = 0;
+    in->snap_cur_partial = 0;
     in->init_current = 0;
     in->state = FMU_INSTANTIATED;
     fmu_log_call(in, "%s", fn);
@@ -459,6 +482,7 @@ FmuStatus fmu_get(FmuInstance *in, const char *fn, unsigned vr, unsigned types, 
         if (build_model(in, fn) != FMU_OK) return FMU_ERROR;
     }
     const unsigned char *p = in->vars + v->offset;
+    if (in->learn_wanted) in->wanted[v->offset] = 1;
     switch (v->type) {
     case FMU_REAL: out->real = *(const double *)p; break;
     case FMU_INTEGER: out->integer = *(const int32_t *)p; break;
@@ -541,15 +565,20 @@ FmuStatus fmu_do_step(FmuInstance *in, const char *fn, double t, double h)
     if (on_grid) frac = 1.0;
     while (in->n_done < n_target) {
         if (in->n_done == n_target - 1 && !on_grid) {
-            snapshot(in, in->snap_prev);
+            snapshot(in, in->snap_prev, 0);
             in->snap_prev_n = in->n_done;
         }
         in->m->step(in->model, in->vars);
         in->n_done++;
     }
-    if (in->snap_cur_n != in->n_done) {
-        snapshot(in, in->snap_cur);
+    /* partial only on a grid time: the point's outputs are then snap_cur's alone, and
+     * snap_cur (the model's current state) can be completed later; snap_prev is never
+     * partial */
+    const int partial = in->inner_point && on_grid;
+    if (in->snap_cur_n != in->n_done || (in->snap_cur_partial && !partial)) {
+        snapshot(in, in->snap_cur, partial);
         in->snap_cur_n = in->n_done;
+        in->snap_cur_partial = partial;
     }
     if (!on_grid && in->snap_prev_n != n_target - 1) {
         /* cannot happen: a target off the grid always has its previous grid time saved */
@@ -574,9 +603,42 @@ static int steps_status(FmuStatus st, int which, FmuStatus *worst, int *failed)
     return 0;
 }
 
+static FmuStatus steps_loop(FmuInstance *in, const FmuStepCalls *calls, double t0, double h,
+                            size_t n, size_t k, const unsigned in_vr[], const double u[],
+                            size_t m, const unsigned out_vr[], double y[], size_t *done,
+                            int *failed)
+{
+    FmuStatus worst = FMU_OK;
+    memset(in->wanted, 0, in->m->vars_size);
+    for (size_t i = 0; i < n; i++) {
+        if (k > 0 && steps_status(calls->set_real(calls->layer, in_vr, k, u + i * k),
+                                  FMU_STEPS_SET, &worst, failed))
+            return worst;
+        in->inner_point = i > 0 && i + 1 < n;
+        /* t0 + i*h, as a master computes it: no sum of steps that drifts */
+        if (steps_status(calls->do_step(calls->layer, t0 + (double)i * h, h), FMU_STEPS_STEP,
+                         &worst, failed))
+            return worst;
+        in->learn_wanted = i == 0;
+        if (m > 0 && steps_status(calls->get_real(calls->layer, out_vr, m, y + i * m),
+                                  FMU_STEPS_GET, &worst, failed))
+            return worst;
+        in->learn_wanted = 0;
+        if (done) *done = i + 1;
+    }
+    return worst;
+}
+
 /* The loop of fmu_do_steps: through the layer's calls, not fmu_set/fmu_do_step/fmu_get
  * directly, so that each step is exactly the importer's fmiXSetReal/DoStep/GetReal sequence of
- * that FMI version (its value references, its argument checks, its messages). */
+ * that FMI version (its value references, its argument checks, its messages).
+ *
+ * Its inner points (all but the first and the last) cannot be read by anyone but the loop's
+ * own get: so there the model computes only the outputs that get reads (learnt at the first
+ * point), on a grid time (fmu_do_step). An output that costs a pass over the whole string
+ * (energy, stuck_fraction, min_omega) is then not computed at the points where it is not
+ * read. The last point is complete, and so is the point the loop stops at when it fails:
+ * what an importer can read after the call is what the standard calls would have given. */
 FmuStatus fmu_do_steps(FmuInstance *in, const char *fn, const FmuStepCalls *calls, double t0,
                        double h, size_t n, size_t k, const unsigned in_vr[], const double u[],
                        size_t m, const unsigned out_vr[], double y[], size_t *done,
@@ -590,21 +652,18 @@ FmuStatus fmu_do_steps(FmuInstance *in, const char *fn, const FmuStepCalls *call
     if ((k > 0 && (!in_vr || !u)) || (m > 0 && (!out_vr || !y)))
         return fmu_fail(in, "%s: NULL array (k = %llu inputs, m = %llu outputs)", fn, ULL(k),
                         ULL(m));
-    FmuStatus worst = FMU_OK;
-    for (size_t i = 0; i < n; i++) {
-        if (k > 0 && steps_status(calls->set_real(calls->layer, in_vr, k, u + i * k),
-                                  FMU_STEPS_SET, &worst, failed))
-            return worst;
-        /* t0 + i*h, as a master computes it: no sum of steps that drifts */
-        if (steps_status(calls->do_step(calls->layer, t0 + (double)i * h, h), FMU_STEPS_STEP,
-                         &worst, failed))
-            return worst;
-        if (m > 0 && steps_status(calls->get_real(calls->layer, out_vr, m, y + i * m),
-                                  FMU_STEPS_GET, &worst, failed))
-            return worst;
-        if (done) *done = i + 1;
+    const FmuStatus worst =
+        steps_loop(in, calls, t0, h, n, k, in_vr, u, m, out_vr, y, done, failed);
+    in->inner_point = in->learn_wanted = 0;
+    if (in->snap_cur_partial) {
+        /* stopped after an inner point (a refused input): complete it. It was on a grid
+         * time, so snap_cur alone is the published point. */
+        snapshot(in, in->snap_cur, 0);
+        in->snap_cur_partial = 0;
+        if (in->state != FMU_FAILED) (void)publish_outputs(in, 1.0);
     }
-    fmu_log_call(in, "%s: %llu steps of %g s from t = %g s", fn, ULL(n), h, t0);
+    if (worst <= FMU_WARNING)
+        fmu_log_call(in, "%s: %llu steps of %g s from t = %g s", fn, ULL(n), h, t0);
     return worst;
 }
 

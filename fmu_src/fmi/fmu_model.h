@@ -80,13 +80,21 @@ typedef struct FmuModel {
     double (*solver_step)(const void *model);
     /* One solver step with the inputs in vars held. */
     void (*step)(void *model, const void *vars);
-    /* Write outputs and calculated parameters into vars. */
-    void (*outputs)(const void *model, void *vars);
+    /* Write outputs and calculated parameters into vars. wanted is NULL (write them all) or
+     * a map over the variable struct's bytes: wanted[offsetof(field)] is nonzero for the
+     * outputs the caller will read from this evaluation. A model may then leave the others
+     * as they were (the instance passes a map only where no one can read the others: the
+     * inner points of fmu_do_steps), so an output that costs a pass over the string is
+     * computed only when it is read. */
+    void (*outputs)(const void *model, void *vars, const unsigned char *wanted);
     /* Flat, pointer-free copy of the dynamic state (FMU state save/restore). */
     size_t (*state_size)(const void *model);
     void (*state_save)(const void *model, void *buf);
     void (*state_load)(void *model, const void *buf);
 } FmuModel;
+
+/* In a model's outputs callback: is the field of its variable struct to be written? */
+#define FMU_OUTPUT_WANTED(wanted, Struct, field) (!(wanted) || (wanted)[offsetof(Struct, field)])
 
 /* A model file's callbacks, named as above, for its FmuModel initialiser. */
 #define FMU_MODEL_CALLBACKS                                                                  \

@@ -20,7 +20,16 @@
  * row-major n x m. It stops at the first call that returns more than Warning and returns that
  * status; else the worst status seen (OK or Warning). *done (may be NULL) is the number of
  * rows of y written; *failed (may be NULL) names the call that failed: 0 none, 1 the set,
- * 2 the step, 3 the get. NULL arrays with k or m > 0 fail before any step. */
+ * 2 the step, 3 the get. NULL arrays with k or m > 0 fail before any step.
+ *
+ * At its inner points (every step but the first and the last, on the solver's grid times)
+ * the FMU computes only the outputs the loop reads, the ones of out_vr: an output that costs a
+ * pass over the whole string (energy, stuck_fraction, min_omega) is skipped where no one can
+ * read it. What an importer can see is unchanged: y, and every output after the call (at the
+ * last point, or at the point where the loop stopped), equal the standard calls' to the bit.
+ * One difference: at the inner points the finiteness check of the outputs covers those read,
+ * so a non-finite output that is not read would be reported at the last point rather than at
+ * its own (the solver keeps finite inputs finite, so none has been seen). */
 #ifndef FMU_STEPS_H
 #define FMU_STEPS_H
 

@@ -50,19 +50,25 @@ static void step(void *mp, const void *vp)
     ds_rig_step(&m->rig, v->omega_sp, v->tau_m_in);
 }
 
-static void outputs(const void *mp, void *vp)
+static void outputs(const void *mp, void *vp, const unsigned char *wanted)
 {
     const Model *m = mp;
     DrillStringVars *v = vp;
     const DsString *s = m->string;
-    const DsStringSummary q = ds_string_summary(s);
     v->omega_td = m->rig.td.omega;
     v->tau_m = m->rig.tau_m;
     v->tau_surface = ds_string_tau_top(s);
-    v->omega_bit = q.omega_bit;
-    v->stuck_fraction = q.stuck_fraction;
-    v->min_omega = q.min_omega;
-    v->energy = ds_string_energy(s) + 0.5 * m->rig.td.cfg.J * m->rig.td.omega * m->rig.td.omega;
+    v->omega_bit = ds_string_omega_bit(s);
+    /* the passes over the whole string, only when read (fmu_model.h) */
+    if (FMU_OUTPUT_WANTED(wanted, DrillStringVars, stuck_fraction) ||
+        FMU_OUTPUT_WANTED(wanted, DrillStringVars, min_omega)) {
+        const DsStringSummary q = ds_string_summary(s);
+        v->stuck_fraction = q.stuck_fraction;
+        v->min_omega = q.min_omega;
+    }
+    if (FMU_OUTPUT_WANTED(wanted, DrillStringVars, energy))
+        v->energy =
+            ds_string_energy(s) + 0.5 * m->rig.td.cfg.J * m->rig.td.omega * m->rig.td.omega;
     double *const p_omega[N_PROBES] = {&v->probe_1_omega, &v->probe_2_omega, &v->probe_3_omega};
     double *const p_tau[N_PROBES] = {&v->probe_1_tau, &v->probe_2_tau, &v->probe_3_tau};
     double *const p_md[N_PROBES] = {&v->probe_1_md, &v->probe_2_md, &v->probe_3_md};

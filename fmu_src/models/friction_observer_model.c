@@ -103,13 +103,12 @@ static void step(void *mp, const void *vp)
     }
 }
 
-static void outputs(const void *mp, void *vp)
+static void outputs(const void *mp, void *vp, const unsigned char *wanted)
 {
     const Model *m = mp;
     FrictionObserverVars *v = vp;
     const DsObserver *o = m->obs;
     const DsString *s = o->ob.s;
-    const DsStringSummary q = ds_string_summary(s);
     v->mu_s_law = o->mu_s_hat;
     v->mu_s_hat = o->mu_s_hat;
     v->mu_k_hat = o->mu_k_hat;
@@ -124,13 +123,18 @@ static void outputs(const void *mp, void *vp)
         v->startupWeight = r.weight;
         v->startupSnr = r.snr_db;
     }
-    v->omega_bit_hat = q.omega_bit;
+    v->omega_bit_hat = ds_string_omega_bit(s);
+    /* the pass over the whole string, only when read (fmu_model.h) */
+    if (FMU_OUTPUT_WANTED(wanted, FrictionObserverVars, min_omega_hat) ||
+        FMU_OUTPUT_WANTED(wanted, FrictionObserverVars, stuck_fraction_hat)) {
+        const DsStringSummary q = ds_string_summary(s);
+        v->min_omega_hat = q.min_omega;
+        v->stuck_fraction_hat = q.stuck_fraction;
+    }
     v->tau_surface_hat = o->ob.tau_hat;
     v->omega_td_hat = o->ob.omega_hat;
     v->e = o->ob.e;
     v->e_filt = o->ob.e_filt;
-    v->min_omega_hat = q.min_omega;
-    v->stuck_fraction_hat = q.stuck_fraction;
     v->gate = (double)o->gate;
     v->cost = o->ob.cost;
     v->newtonStep = o->newton;
