@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="FrictionObserver"
-  guid="{b6f1c7a2-52f4-4c1e-9d55-7f3e2a9c0b41}"
+  guid="{5d0c3e91-7a42-4f1b-b8e6-2c9f0a41d7e3}"
   description="Adaptive friction observer (Auriol, Shor, Niculescu, Kazemi, section III, eqs. 8-13, Algorithm 1): a copy of the drill-string model in Riemann invariants driven by the measured motor torque, output injection of the top-drive speed error, switched adaptation laws for mu_s and mu_k on min |omega_hat| against omega_c; design in docs/observer.md"
   author="drill-string friction estimation project"
   version="0.1.0"
@@ -582,6 +582,11 @@
     <ScalarVariable name="startupSnr" valueReference="317" causality="output" variability="discrete"
       description="Signal-to-noise ratio of the inputs until startupScanStart, the lower of the two (300 dB for noise-free inputs; 0 before the scan)">
       <Real unit="dB"/>
+    </ScalarVariable>
+    <!-- 97 -->
+    <ScalarVariable name="twinCellFraction" valueReference="166" causality="parameter" variability="fixed"
+      description="Grid of the twins of the static law (12): their cells over nCells (at least 16 cells). 1 runs two twins on the observer's own grid; below 1, three (at mu_s_hat and +- delta_s) on the coarser grid, at about that fraction squared of the cost each (docs/observer.md, Twin grid)">
+      <Real min="0.0" max="1.0" start="1.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -82,10 +82,14 @@ def test_30_db_mu_s_within_2_percent_from_the_start_up(clean):
     assert abs(est.mu_k / CASE[1]["mu_k"] - 1.0) <= 0.02, est.mu_k
 
 
-def test_10_db_ten_seeds_case_1_bias(clean):
-    """Measured: mu_s 0.3316 (std 0.0121), mu_k 0.1848 (std 0.0006) over seeds 0-9."""
+@pytest.mark.parametrize("twin_fraction", [1.0, 0.4])
+def test_10_db_ten_seeds_case_1_bias(clean, twin_fraction):
+    """Measured: mu_s 0.3316 (std 0.0121), mu_k 0.1848 (std 0.0006) over seeds 0-9; with the
+    twins on the coarser grid (twinCellFraction 0.4, docs/observer.md "Twin grid") the same
+    bounds hold."""
     rec = clean[1][0]
-    est = [estimate(harness.add_noise(rec, 10.0, seed, ["tau_m", "omega_td"]))
+    cfg = ObserverConfig(gains={"twinCellFraction": twin_fraction})
+    est = [estimate(harness.add_noise(rec, 10.0, seed, ["tau_m", "omega_td"]), cfg)
            for seed in range(10)]
     mu_s = np.array([e.mu_s for e in est])
     mu_k = np.array([e.mu_k for e in est])

@@ -136,6 +136,8 @@ BAD = [
     ({"bitDepth": 200.0}, "bitDepth", "bha.length"),
     ({"pipe.id": 0.2}, "pipe.id", "pipe.od"),
     ({"nCells": 3}, "nCells", "minimum 16"),
+    ({"twinCellFraction": 0.0}, "twinCellFraction", "(0, 1]"),
+    ({"twinCellFraction": 1.5}, "twinCellFraction", "maximum"),
     ({"bitDepth": 3500.0}, "surveyFile", "reach the bit"),
     ({"surveyFile": "/nonexistent/survey.csv"}, "surveyFile", "cannot open"),
 ]
@@ -160,17 +162,19 @@ def test_bad_inputs_are_rejected(obs):
     assert all(math.isfinite(x) for x in obs.get_real(OUTPUTS))
 
 
-def test_reset_and_fmu_state_roundtrip(obs):
+@pytest.mark.parametrize("twin_fraction", [1.0, 0.4])
+def test_reset_and_fmu_state_roundtrip(obs, twin_fraction):
+    """Also with the twins on a coarser grid (three of them, their own solver step)."""
     def drive(t):
         return {"tau_m_meas": 12000.0 + 3000.0 * math.sin(t), "omega_td_meas": 6.28}
 
-    a = obs.run({"adaptStart": 0.5, "costTimeConstant": 1.0}, stop_time=3.0, inputs=drive,
-                outputs=OUTPUTS)
-    b = obs.run({"adaptStart": 0.5, "costTimeConstant": 1.0}, stop_time=3.0, inputs=drive,
-                outputs=OUTPUTS)
+    sv = {"adaptStart": 0.5, "costTimeConstant": 1.0, "twinCellFraction": twin_fraction}
+    a = obs.run(sv, stop_time=3.0, inputs=drive, outputs=OUTPUTS)
+    b = obs.run(sv, stop_time=3.0, inputs=drive, outputs=OUTPUTS)
     for name in OUTPUTS:  # reset restores the start: two runs are identical
         assert np.array_equal(a[name], b[name]), name
-    obs.start({"adaptStart": 0.5, "costTimeConstant": 1.0})
+    assert a["mu_s_hat"][-1] != a["mu_s_hat"][0]  # law (12) acted: the twins ran
+    obs.start(sv)
     fmu = obs.fmu
     for k in range(150):
         obs.set_values(drive(k * 0.01))

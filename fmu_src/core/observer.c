@@ -42,6 +42,10 @@ int ds_observer_check(double J_TD, double omega_c, double mu_s_0, double mu_k_0,
             return -1;
         }
     }
+    if (!(g->twin_fraction > 0.0 && g->twin_fraction <= 1.0)) {
+        snprintf(err, errlen, "twinCellFraction = %g must be in (0, 1]", g->twin_fraction);
+        return -1;
+    }
     if (g->mu_min >= g->mu_max) {
         snprintf(err, errlen, "muMin = %g must be below muMax = %g", g->mu_min, g->mu_max);
         return -1;
@@ -92,6 +96,43 @@ static void set_friction(DsObserver *o)
     ds_string_set_friction(o->ob.s, ms, mk);
     ds_string_set_friction(o->tw_hi.s, ms + d, mk);
     ds_string_set_friction(o->tw_lo.s, ms - d, mk);
+    if (o->tw_mid.s) ds_string_set_friction(o->tw_mid.s, ms, mk);
+}
+
+/* The explicit couplings' limits at one copy's solver step (named for the twins' grid). */
+static int check_step(const DsObsCopy *c, double J_TD, double Z, const DsObserverGains *g,
+                      const char *grid, char *err, size_t errlen)
+{
+    const double dt = c->dt;
+    /* (8) is stepped explicitly with tau_hat(t,0) held over the two steps between top-node
+     * updates (as the plant's top drive), plus the p_0 term. */
+    if (J_TD < 4.0 * dt * Z + 2.0 * dt * g->p0 * J_TD || 2.0 * dt * g->p0 >= 1.0) {
+        snprintf(err, errlen,
+                 "J_TD = %g kg.m2 and p_0 = %g 1/s are beyond the explicit-coupling limit at "
+                 "dt = %g s%s (need J_TD >= 4*dt*Z + 2*dt*p_0*J_TD and 2*dt*p_0 < 1); raise J_TD "
+                 "or %s, or lower p_0",
+                 J_TD, g->p0, dt, grid, grid[0] ? "twinCellFraction" : "nCells");
+        return -1;
+    }
+    if (2.0 * dt * (g->p_alpha + g->p_beta) >= 1.0) {
+        snprintf(err, errlen, "p_alpha + p_beta = %g 1/s must be below %g 1/s at dt = %g s%s",
+                 g->p_alpha + g->p_beta, 0.5 / dt, dt, grid);
+        return -1;
+    }
+    return 0;
+}
+
+static void copy_constants(DsObsCopy *c, const DsObserverGains *g)
+{
+    const double dt = c->dt = ds_string_dt(c->s);
+    c->c_nu = g->tau_nu > 0.0 ? -expm1(-dt / g->tau_nu) : 1.0;
+    c->c_e = g->tau_e > 0.0 ? -expm1(-dt / g->tau_e) : 1.0;
+    c->c_cost = -expm1(-dt / g->tau_cost);
+}
+
+static long steps_per_sync(const DsStringConfig *c, double dt)
+{
+    return (long)floor(c->sync_step / dt + 0.5);
 }
 
 DsObserver *ds_observer_create(const DsStringConfig *cfg, const DsSurvey *survey,
@@ -107,43 +148,35 @@ DsObserver *ds_observer_create(const DsStringConfig *cfg, const DsSurvey *survey
         snprintf(err, errlen, "out of memory");
         return NULL;
     }
-    DsObsCopy *copies[3] = {&o->ob, &o->tw_hi, &o->tw_lo};
-    for (int k = 0; k < 3; k++) {
-        copies[k]->s = ds_string_create(&c, survey, al, err, errlen);
+    DsStringConfig ct = c;
+    const double tw = floor(g->twin_fraction * cfg->n_cells + 0.5);
+    ct.n_cells = tw < DS_OBSERVER_MIN_TWIN_CELLS ? DS_OBSERVER_MIN_TWIN_CELLS : (int)tw;
+    const int coarse = ct.n_cells < cfg->n_cells;
+    DsObsCopy *copies[4] = {&o->ob, &o->tw_hi, &o->tw_lo, &o->tw_mid};
+    const int n_copies = coarse ? 4 : 3;
+    for (int k = 0; k < n_copies; k++) {
+        copies[k]->s = ds_string_create(k == 0 ? &c : &ct, survey, al, err, errlen);
         if (!copies[k]->s) {
             ds_observer_free(o, al);
             return NULL;
         }
+        copy_constants(copies[k], g);
     }
-    const double dt = ds_string_dt(o->ob.s);
     const double Z = ds_string_section(o->ob.s, 0)->Z;
-    /* (8) is stepped explicitly with tau_hat(t,0) held over the two steps between top-node
-     * updates (as the plant's top drive), plus the p_0 term. */
-    if (J_TD < 4.0 * dt * Z + 2.0 * dt * g->p0 * J_TD || 2.0 * dt * g->p0 >= 1.0) {
-        snprintf(err, errlen,
-                 "J_TD = %g kg.m2 and p_0 = %g 1/s are beyond the explicit-coupling limit at "
-                 "dt = %g s (need J_TD >= 4*dt*Z + 2*dt*p_0*J_TD and 2*dt*p_0 < 1); raise J_TD "
-                 "or nCells, or lower p_0",
-                 J_TD, g->p0, dt);
-        ds_observer_free(o, al);
-        return NULL;
-    }
-    if (2.0 * dt * (g->p_alpha + g->p_beta) >= 1.0) {
-        snprintf(err, errlen, "p_alpha + p_beta = %g 1/s must be below %g 1/s at dt = %g s",
-                 g->p_alpha + g->p_beta, 0.5 / dt, dt);
+    if (check_step(&o->ob, J_TD, Z, g, "", err, errlen) != 0 ||
+        (coarse && check_step(&o->tw_hi, J_TD, Z, g, " (the twins' grid)", err, errlen) != 0)) {
         ds_observer_free(o, al);
         return NULL;
     }
     o->g = *g;
     o->J = J_TD;
     o->omega_c = cfg->omega_c;
-    o->dt = dt;
+    o->dt = o->ob.dt;
     o->Z = Z;
     o->coulomb = ds_string_coulomb_scale(o->ob.s);
-    o->c_nu = g->tau_nu > 0.0 ? -expm1(-dt / g->tau_nu) : 1.0;
-    o->c_e = g->tau_e > 0.0 ? -expm1(-dt / g->tau_e) : 1.0;
-    o->c_cost = -expm1(-dt / g->tau_cost);
-    for (int k = 0; k < 3; k++) copy_reset(copies[k]);
+    o->per_sync = steps_per_sync(cfg, o->ob.dt);
+    o->per_sync_tw = steps_per_sync(cfg, o->tw_hi.dt);
+    for (int k = 0; k < n_copies; k++) copy_reset(copies[k]);
     o->steps = 0;
     o->t_band = 0.0;
     o->newton = 0.0;
@@ -161,6 +194,7 @@ void ds_observer_free(DsObserver *o, const DsAllocator *al)
     ds_string_free(o->ob.s, al);
     ds_string_free(o->tw_hi.s, al);
     ds_string_free(o->tw_lo.s, al);
+    ds_string_free(o->tw_mid.s, al);
     al->free_fn(o);
 }
 
@@ -183,12 +217,12 @@ static void copy_step(const DsObserver *o, DsObsCopy *c, double tau_m, double om
                       int track_band)
 {
     const DsObserverGains *g = &o->g;
-    const double dt = o->dt;
+    const double dt = c->dt;
     const double e = c->omega_hat - omega_meas;
     c->e = e;
-    c->e_filt += (e - c->e_filt) * o->c_e;
-    c->nu_filt += (tau_m - c->tau_hat - c->nu_filt) * o->c_nu;
-    c->cost += (c->e_filt * c->e_filt - c->cost) * o->c_cost;
+    c->e_filt += (e - c->e_filt) * c->c_e;
+    c->nu_filt += (tau_m - c->tau_hat - c->nu_filt) * c->c_nu;
+    c->cost += (c->e_filt * c->e_filt - c->cost) * c->c_cost;
 
     /* (8): omega_hat' = a_0*(beta_hat(t,0) - omega_hat) + tau_m/J_TD - p_0*e with a_0 = Z_1/J_TD,
      * i.e. (tau_m - tau_hat(t,0))/J_TD - p_0*e */
@@ -217,11 +251,20 @@ void ds_observer_step(DsObserver *o, double tau_m_meas, double omega_td_meas)
     const int twins = g->l_s > 0.0;
 
     copy_step(o, &o->ob, tau_m_meas, omega_td_meas, 1);
-    if (twins) {
+    o->steps++;
+    if (twins && !o->tw_mid.s) {
         copy_step(o, &o->tw_hi, tau_m_meas, omega_td_meas, 0);
         copy_step(o, &o->tw_lo, tau_m_meas, omega_td_meas, 0);
+    } else if (twins) {
+        /* the twins' grid: each twin step k ends at k/per_sync_tw sync steps, taken in the
+         * observer's step that reaches it (the same sample, so the same held inputs) */
+        while ((ds_string_steps_taken(o->tw_hi.s) + 1) * o->per_sync <=
+               o->steps * o->per_sync_tw) {
+            copy_step(o, &o->tw_hi, tau_m_meas, omega_td_meas, 0);
+            copy_step(o, &o->tw_mid, tau_m_meas, omega_td_meas, 0);
+            copy_step(o, &o->tw_lo, tau_m_meas, omega_td_meas, 0);
+        }
     }
-    o->steps++;
     const double t = (double)o->steps * dt;
     /* min_abs covers the nodes of the last two steps, i.e. the whole string */
     if (o->ob.min_abs <= o->omega_c) o->t_band = t;
@@ -235,7 +278,8 @@ void ds_observer_step(DsObserver *o, double tau_m_meas, double omega_td_meas)
         /* (12): Newton step on the mean of e_f^2 from the twins at mu_s_hat +- delta_s. A
          * too-low mu_s_hat lets the observer's string break free early: the lower twin fits
          * worse than the upper one and mu_s_hat grows. */
-        const double jh = o->tw_hi.cost, j0 = o->ob.cost, jl = o->tw_lo.cost;
+        const double jh = o->tw_hi.cost, jl = o->tw_lo.cost;
+        const double j0 = o->tw_mid.s ? o->tw_mid.cost : o->ob.cost;
         const double d = g->delta_s, curv = jh - 2.0 * j0 + jl;
         if (curv > 0.0) o->newton = -0.5 * d * (jh - jl) / curv;
         else o->newton = jh < jl ? d : (jh > jl ? -d : 0.0);
@@ -250,27 +294,33 @@ void ds_observer_step(DsObserver *o, double tau_m_meas, double omega_td_meas)
 #define COPY_SCALARS 8
 #define OBS_SCALARS 8
 
-static size_t string_bytes(const DsObserver *o) { return ds_string_state_size(o->ob.s); }
+static size_t copy_bytes(const DsObsCopy *c)
+{
+    return c->s ? ds_string_state_size(c->s) + COPY_SCALARS * sizeof(double) : 0;
+}
 
 size_t ds_observer_state_size(const DsObserver *o)
 {
-    return 3 * (string_bytes(o) + COPY_SCALARS * sizeof(double)) + OBS_SCALARS * sizeof(double);
+    return copy_bytes(&o->ob) + copy_bytes(&o->tw_hi) + copy_bytes(&o->tw_lo) +
+           copy_bytes(&o->tw_mid) + OBS_SCALARS * sizeof(double);
 }
 
-static unsigned char *save_copy(const DsObsCopy *c, size_t nb, unsigned char *p)
+static unsigned char *save_copy(const DsObsCopy *c, unsigned char *p)
 {
+    if (!c->s) return p;
     ds_string_state_save(c->s, p);
-    p += nb;
+    p += ds_string_state_size(c->s);
     const double v[COPY_SCALARS] = {c->omega_hat, c->tau_hat, c->e,       c->e_filt,
                                     c->nu_filt,   c->min_abs_prev, c->min_abs, c->cost};
     memcpy(p, v, sizeof v);
     return p + sizeof v;
 }
 
-static const unsigned char *load_copy(DsObsCopy *c, size_t nb, const unsigned char *p)
+static const unsigned char *load_copy(DsObsCopy *c, const unsigned char *p)
 {
+    if (!c->s) return p;
     ds_string_state_load(c->s, p);
-    p += nb;
+    p += ds_string_state_size(c->s);
     double v[COPY_SCALARS];
     memcpy(v, p, sizeof v);
     c->omega_hat = v[0];
@@ -286,11 +336,11 @@ static const unsigned char *load_copy(DsObsCopy *c, size_t nb, const unsigned ch
 
 void ds_observer_state_save(const DsObserver *o, void *buf)
 {
-    const size_t nb = string_bytes(o);
     unsigned char *p = buf;
-    p = save_copy(&o->ob, nb, p);
-    p = save_copy(&o->tw_hi, nb, p);
-    p = save_copy(&o->tw_lo, nb, p);
+    p = save_copy(&o->ob, p);
+    p = save_copy(&o->tw_hi, p);
+    p = save_copy(&o->tw_lo, p);
+    p = save_copy(&o->tw_mid, p);
     const double v[OBS_SCALARS] = {(double)o->steps, o->t_band,   o->newton,      o->mu_s_hat,
                                    o->mu_k_hat,      (double)o->gate, 0.0, 0.0};
     memcpy(p, v, sizeof v);
@@ -298,11 +348,11 @@ void ds_observer_state_save(const DsObserver *o, void *buf)
 
 void ds_observer_state_load(DsObserver *o, const void *buf)
 {
-    const size_t nb = string_bytes(o);
     const unsigned char *p = buf;
-    p = load_copy(&o->ob, nb, p);
-    p = load_copy(&o->tw_hi, nb, p);
-    p = load_copy(&o->tw_lo, nb, p);
+    p = load_copy(&o->ob, p);
+    p = load_copy(&o->tw_hi, p);
+    p = load_copy(&o->tw_lo, p);
+    p = load_copy(&o->tw_mid, p);
     double v[OBS_SCALARS];
     memcpy(v, p, sizeof v);
     o->steps = (long)v[0];

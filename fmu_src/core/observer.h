@@ -19,13 +19,22 @@
  *        step on the running mean of e_f^2 (time constant tau_cost) of two twin observers at
  *        mu_s_hat +- delta_s, i.e. a gradient law on e^2 whose sign and scale are measured
  *        rather than assumed; it starts after t_start.
- * Saturation mu_s_hat >= mu_k_hat + delta_s (the lower twin respects mu_s >= mu_k). */
+ * Saturation mu_s_hat >= mu_k_hat + delta_s (the lower twin respects mu_s >= mu_k).
+ *
+ * The twins may run on a coarser grid than the observer (twin_fraction of its cells): three of
+ * them then, at
+ * mu_s_hat - delta_s, mu_s_hat and mu_s_hat + delta_s, so that the Newton step compares fits
+ * made on one grid. A string of n cells costs about n^2 (n nodes, n steps per travel time), so
+ * twins at half the cells cost a quarter each. */
 #ifndef DS_OBSERVER_H
 #define DS_OBSERVER_H
 
 #include <stddef.h>
 
 #include "drillstring.h"
+
+/* The fewest cells of a coarser twin grid (nCells' lower bound). */
+#define DS_OBSERVER_MIN_TWIN_CELLS 16
 
 typedef struct DsObserverGains {
     double p0;        /* injection into the top-drive equation (8) [1/s] */
@@ -43,6 +52,7 @@ typedef struct DsObserverGains {
     double t_start;   /* (12) acts from this time on [s] */
     double gate_delay; /* (12) stays on this long after the string leaves the band [s] */
     double mu_min, mu_max; /* projection bounds of both estimates [-] */
+    double twin_fraction; /* the twins' cells over the observer's, in (0, 1]; 1: its grid */
 } DsObserverGains;
 
 /* One copy of the plant with its top drive and filters (the observer and its twins). */
@@ -55,17 +65,20 @@ typedef struct DsObsCopy {
     double min_abs_prev, min_abs; /* min |omega| over the nodes of the last step / two steps
                                      (kept for the observer copy only: the twins skip it) */
     double cost;          /* running mean of e_filt^2 [rad^2/s^2] */
+    /* constants of this copy's grid: solver step [s], filter coefficients 1 - exp(-dt/tau) */
+    double dt, c_nu, c_e, c_cost;
 } DsObsCopy;
 
 typedef struct DsObserver {
     DsObsCopy ob, tw_hi, tw_lo; /* the observer and its twins at mu_s_hat + and - delta_s */
+    DsObsCopy tw_mid;     /* the twin at mu_s_hat, on a coarser twin grid only (s NULL else) */
+    long per_sync, per_sync_tw; /* solver steps of the observer / the twins per sync step */
     DsObserverGains g;
     double J;             /* top-drive inertia [kg*m^2] */
     double omega_c;       /* [rad/s] */
     double dt;
     double Z;             /* impedance of the top section [N*m*s] */
     double coulomb;       /* Coulomb torque per unit friction factor C [N*m] */
-    double c_nu, c_e, c_cost; /* filter coefficients 1 - exp(-dt/tau) */
     /* adaptation state */
     long steps;           /* solver steps taken */
     double t_band;        /* last time the string had a node in the band [s] */

@@ -39,6 +39,7 @@ static int build(void *mp, DsStringConfig *cfg, const void *vp, const FmuEnv *en
         .gate_delay = v->gateDelay,
         .mu_min = v->muMin,
         .mu_max = v->muMax,
+        .twin_fraction = v->twinCellFraction,
     };
     /* gains first: their messages name the observer's own parameters */
     if (ds_observer_check(v->J_TD, v->omega_c, v->mu_s_0, v->mu_k_0, &g, err, errlen) != 0)
@@ -64,8 +65,11 @@ static int build(void *mp, DsStringConfig *cfg, const void *vp, const FmuEnv *en
     model_log_grid(m->obs->ob.s, env);
     env->log(env, FMU_LOG_OK, "logEvents",
              "observer: Coulomb torque per unit friction factor %.6g N.m; twins at mu_s_hat "
-             "+- %g %s",
-             m->obs->coulomb, g.delta_s, g.l_s > 0.0 ? "(adaptation of mu_s on)" : "(not run: l_s = 0)");
+             "+- %g %s, %s (%d nodes, %ld solver steps per 0.01 s; the observer %d, %ld)",
+             m->obs->coulomb, g.delta_s, g.l_s > 0.0 ? "(adaptation of mu_s on)" : "(not run: l_s = 0)",
+             m->obs->tw_mid.s ? "three on a coarser grid" : "two on the observer's grid",
+             ds_string_n_nodes(m->obs->tw_hi.s), m->obs->per_sync_tw,
+             ds_string_n_nodes(m->obs->ob.s), m->obs->per_sync);
     return 0;
 }
 

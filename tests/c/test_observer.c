@@ -41,6 +41,7 @@ static DsObserverGains default_gains(void)
     g.t_start = 30.0;
     g.mu_min = 0.01;
     g.mu_max = 2.0;
+    g.twin_fraction = 1.0; /* the twins on the observer's grid, unless a test says */
     return g;
 }
 
@@ -198,6 +199,90 @@ static void test_validation(void)
     expect_error("p_0 beyond the explicit-coupling limit", g, 2900.0, 0.3, 0.2,
                  "explicit-coupling limit");
     expect_error("J_TD = 0", default_gains(), 0.0, 0.3, 0.2, "J_TD = 0 must be > 0");
+    const double bad_fraction[3] = {0.0, 1.5, NAN};
+    const char *bad_text[3] = {"twinCellFraction = 0 must be in (0, 1]",
+                               "twinCellFraction = 1.5 must be in (0, 1]",
+                               "twinCellFraction = nan must be in (0, 1]"};
+    for (int k = 0; k < 3; k++) {
+        g = default_gains();
+        g.twin_fraction = bad_fraction[k];
+        expect_error("twinCellFraction outside (0, 1]", g, 2900.0, 0.3, 0.2, bad_text[k]);
+    }
+}
+
+/* Twins on a coarser grid (twin_fraction 0.4): three of them, stepped on their own grid in
+ * the samples' time (the count of their steps is that of the observer's scaled by the grids'
+ * steps per sample, exactly, at every sample end), fed the right inputs (the twin at
+ * mu_s_hat, at the true friction, tracks the plant's bit speed as the observer does: an input
+ * off by a sample or a wrong step count would not), and saved and restored with the rest. */
+static void test_twin_grid(void)
+{
+    Plant p;
+    plant_make(&p, 0.34, 0.187);
+    DsObserverGains g = default_gains();
+    g.l_k = 0.0;
+    g.t_start = 1.0e6; /* the twins run, law (12) never moves mu_s */
+    g.twin_fraction = 0.4;
+    DsObserver *o = make_observer(&p.sv, 0.34, 0.187, g);
+    const long nt = ds_string_steps_taken(o->tw_hi.s);
+    check(o->tw_mid.s != NULL && ds_string_n_nodes(o->tw_hi.s) < ds_string_n_nodes(o->ob.s) &&
+              o->per_sync_tw < o->per_sync && nt == 0,
+          "twin_fraction 0.4: three twins of %d nodes (the observer %d), %ld / %ld solver steps "
+          "per sample", ds_string_n_nodes(o->tw_hi.s), ds_string_n_nodes(o->ob.s),
+          o->per_sync_tw, o->per_sync);
+    double tm = 0.0, w = 0.0, e2 = 0.0, s2 = 0.0;
+    long n2 = 0;
+    int counts = 1;
+    for (int n = 0; n < 6000; n++) {
+        track(&p, o, &tm, &w);
+        const long want = (long)(n + 1) * o->per_sync_tw;
+        counts &= ds_string_steps_taken(o->tw_hi.s) == want &&
+                  ds_string_steps_taken(o->tw_mid.s) == want &&
+                  ds_string_steps_taken(o->tw_lo.s) == want;
+        if (n >= 2000) {
+            const double wb = ds_string_summary(p.s).omega_bit;
+            const double d = ds_string_summary(o->tw_mid.s).omega_bit - wb;
+            e2 += d * d;
+            s2 += wb * wb;
+            n2++;
+        }
+    }
+    check(counts, "the twins end every sample on its end: %ld steps in 60 s",
+          ds_string_steps_taken(o->tw_hi.s));
+    const double rms = sqrt(e2 / n2) * 30.0 / PI, sig = sqrt(s2 / n2) * 30.0 / PI;
+    check(rms < 20.0 && sig > 60.0,
+          "the twin at mu_s_hat on the coarse grid, true friction: bit-speed RMS error %.2f rpm "
+          "over 20-60 s (bit speed RMS %.1f rpm; bound 20 rpm)", rms, sig);
+    check(o->mu_s_hat == 0.34, "t_start beyond the run keeps mu_s_hat");
+    ds_observer_free(o, &AL);
+
+    /* the state: adaptation on, a restore repeats the twins' costs and both laws */
+    g.t_start = 1.0;
+    g.tau_cost = 2.0;
+    o = make_observer(&p.sv, 0.30, 0.187, g);
+    for (int n = 0; n < 800; n++) track(&p, o, &tm, &w);
+    void *buf = calloc(1, ds_observer_state_size(o));
+    ds_observer_state_save(o, buf);
+    double in_t[200], in_w[200], a_s[200], a_c[200];
+    for (int n = 0; n < 200; n++) {
+        in_t[n] = tm;
+        in_w[n] = w;
+        track(&p, o, &tm, &w);
+        a_s[n] = o->mu_s_hat;
+        a_c[n] = o->tw_mid.cost;
+    }
+    ds_observer_state_load(o, buf);
+    int same = 1;
+    for (int n = 0; n < 200; n++) {
+        obs_sample(o, p.K, in_t[n], in_w[n]);
+        same &= a_s[n] == o->mu_s_hat && a_c[n] == o->tw_mid.cost;
+    }
+    check(same && a_s[199] != 0.30,
+          "coarse twins: the 2 s after a restore repeat bit for bit (mu_s_hat %.4f at 10 s)",
+          a_s[199]);
+    free(buf);
+    ds_observer_free(o, &AL);
+    plant_free(&p);
 }
 
 static void test_state_roundtrip(void)
@@ -361,6 +446,7 @@ int main(int argc, char **argv)
     test_tracking();
     test_validation();
     test_state_roundtrip();
+    test_twin_grid();
     test_saturation();
     test_startup_stage(quick);
     printf("%d passed, %d failed\n", n_pass, n_fail);
