@@ -5,7 +5,8 @@ simulation and the observer's estimate (the law run through FrictionObserver.fmu
 start-up stage is off at 10 dB), each on the step loop's two compiled variants (the CPU's
 best, and the baseline forced with DRILLSTRING_SIMD=baseline), interleaved, best of
 ``--repeat``. Ratios first (observer / plant in the same run; best / baseline), then times
-and the machine's load.
+and the machine's load. On the best loop also the observer with its twins on a coarser grid
+(twinCellFraction 0.5 and 0.4, docs/observer.md "Twin grid"; other estimates, printed).
 
     .venv/bin/python benchmarks/observer_speed.py [--repeat 5]
 """
@@ -22,9 +23,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import harness  # noqa: E402
 from estimators import get_estimator  # noqa: E402
+from estimators.observer import ObserverConfig, estimate  # noqa: E402
 from workflows.cases import CASES  # noqa: E402
 
 STOP = 600.0
+TWIN_FRACTIONS = (0.5, 0.4)
 
 
 def timed(fn) -> float:
@@ -52,13 +55,24 @@ def main() -> int:
                 os.environ.pop("DRILLSTRING_SIMD", None)
             times[path]["plant"].append(timed(lambda: harness.simulate(start, STOP)))
             times[path]["observer"].append(timed(lambda: observer(rec)))
+            if path == "best":
+                for f in TWIN_FRACTIONS:
+                    cfg = ObserverConfig(gains={"twinCellFraction": f})
+                    times[path].setdefault(f"twins {f:g}", []).append(
+                        timed(lambda: estimate(rec, cfg)))
     t = {p: {k: min(v) for k, v in d.items()} for p, d in times.items()}
+    coarse = {f: estimate(rec, ObserverConfig(gains={"twinCellFraction": f}))
+              for f in TWIN_FRACTIONS}
     print(f"case 1, {STOP:g} s at 100 Hz, 10 dB (seed 1); observer mu_s {est.mu_s:.4f}, "
           f"mu_k {est.mu_k:.4f}; best of {args.repeat}, interleaved")
     print("ratios (same run):")
     for path in ("best", "baseline"):
         print(f"  observer / plant 600 s, {path:8s} step loop  "
               f"{t[path]['observer'] / t[path]['plant']:.2f}   (target <= 1.5)")
+    for f in TWIN_FRACTIONS:
+        print(f"  observer / plant 600 s, twinCellFraction {f:g}  "
+              f"{t['best'][f'twins {f:g}'] / t['best']['plant']:.2f}   (best loop; mu_s "
+              f"{coarse[f].mu_s:.4f}, mu_k {coarse[f].mu_k:.4f})")
     print(f"  observer, baseline / best step loop        "
           f"{t['baseline']['observer'] / t['best']['observer']:.2f}")
     print(f"  plant, baseline / best step loop           "
@@ -67,6 +81,8 @@ def main() -> int:
     for path in ("best", "baseline"):
         print(f"  {path:8s} plant 600 s {t[path]['plant']:.3f}, observer "
               f"{t[path]['observer']:.3f}   (target <= 1.0)")
+    for f in TWIN_FRACTIONS:
+        print(f"  best     observer, twinCellFraction {f:g}: {t['best'][f'twins {f:g}']:.3f}")
     print(f"load average (1, 5, 15 min): before {' '.join(f'{x:.2f}' for x in load0)}, after "
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
     return 0
