@@ -56,6 +56,9 @@ def main() -> int:
             times[path]["plant"].append(timed(lambda: harness.simulate(start, STOP)))
             times[path]["observer"].append(timed(lambda: observer(rec)))
             if path == "best":
+                # what the twins cost: the observer's own string alone (law 12 off, no twins)
+                alone = ObserverConfig(gains={"l_s": 0.0})
+                times[path].setdefault("no twins", []).append(timed(lambda: estimate(rec, alone)))
                 for f in TWIN_FRACTIONS:
                     cfg = ObserverConfig(gains={"twinCellFraction": f})
                     times[path].setdefault(f"twins {f:g}", []).append(
@@ -83,6 +86,8 @@ def main() -> int:
               f"{t[path]['observer']:.3f}   (target <= 1.0)")
     for f in TWIN_FRACTIONS:
         print(f"  best     observer, twinCellFraction {f:g}: {t['best'][f'twins {f:g}']:.3f}")
+    print(f"  best     observer's own string alone (l_s = 0, no twins): "
+          f"{t['best']['no twins']:.3f}")
     print(f"load average (1, 5, 15 min): before {' '.join(f'{x:.2f}' for x in load0)}, after "
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
     return 0
