@@ -156,6 +156,26 @@ typedef struct DriverOps {
                       const double *u, const unsigned *vr, size_t nv, double *out);
 } DriverOps;
 
+/* The project's non-standard many-steps call (fmu_src/fmi/fmu_steps.h). */
+typedef int DoStepsFn(void *instance, double t0, double h, size_t n, const unsigned int in_vr[],
+                      size_t k, const double u[], const unsigned int out_vr[], size_t m,
+                      double y[], size_t *done, int *failed);
+
+/* DriverOps.steps_many through fn (NULL: not exported, -1) on the library's instance c. */
+static inline int driver_do_steps(DoStepsFn *fn, void *c, double t, double h, long n,
+                                  const unsigned *in_vr, size_t k, const double *u,
+                                  const unsigned *vr, size_t nv, double *out)
+{
+    size_t done = 0;
+    int failed = -1;
+    if (!fn) return -1;
+    const int st = fn(c, t, h, (size_t)n, in_vr, k, u, vr, nv, out, &done, &failed);
+    if (st == 0 && done == (size_t)n && failed == 0) return 1;
+    printf("FAIL: drillstringDoSteps returned %d after %zu of %ld steps (call %d failed)\n", st,
+           done, n, failed);
+    return 0;
+}
+
 /* n steps of h from *t; outputs of each step (each must be finite) into out[k*nv ...] and as
  * CSV rows into csv (either may be NULL). */
 static inline int driver_steps(const DriverOps *ops, void *inst, const DriverArgs *d, double *t,

@@ -83,10 +83,6 @@ static int ok(fmi3Status st, const char *what)
 }
 
 /* The driver's instance: the library's functions and the FMU instance. */
-/* The project's non-standard many-steps call (fmu_src/fmi/fmu_steps.h). */
-typedef int DoStepsFn(void *instance, double t0, double h, size_t n, const unsigned int in_vr[],
-                      size_t k, const double u[], const unsigned int out_vr[], size_t m,
-                      double y[], size_t *done, int *failed);
 
 typedef struct Inst {
     Api3 api;
@@ -193,14 +189,7 @@ static int terminate(void *inst) { return ok(X->api.terminate(X->c), "fmi3Termin
 static int steps_many(void *inst, double t, double h, long n, const unsigned *in_vr, size_t k,
                       const double *u, const unsigned *vr, size_t nv, double *out)
 {
-    size_t done = 0;
-    int failed = -1;
-    if (!X->do_steps) return -1;
-    const int st = X->do_steps(X->c, t, h, (size_t)n, in_vr, k, u, vr, nv, out, &done, &failed);
-    if (st == 0 && done == (size_t)n && failed == 0) return 1;
-    printf("FAIL: drillstringDoSteps returned %d after %zu of %ld steps (call %d failed)\n", st,
-           done, n, failed);
-    return 0;
+    return driver_do_steps(X->do_steps, X->c, t, h, n, in_vr, k, u, vr, nv, out);
 }
 
 int main(int argc, char **argv)
