@@ -258,8 +258,9 @@ void ds_observer_step(DsObserver *o, double tau_m_meas, double omega_td_meas)
     } else if (twins) {
         /* the twins' grid: each twin step k ends at k/per_sync_tw sync steps, taken in the
          * observer's step that reaches it (the same sample, so the same held inputs) */
-        while ((ds_string_steps_taken(o->tw_hi.s) + 1) * o->per_sync <=
-               o->steps * o->per_sync_tw) {
+        /* in long long: long is 32 bits on Windows, and the products pass 2^31 within days */
+        while ((long long)(ds_string_steps_taken(o->tw_hi.s) + 1) * o->per_sync <=
+               (long long)o->steps * o->per_sync_tw) {
             copy_step(o, &o->tw_hi, tau_m_meas, omega_td_meas, 0);
             copy_step(o, &o->tw_mid, tau_m_meas, omega_td_meas, 0);
             copy_step(o, &o->tw_lo, tau_m_meas, omega_td_meas, 0);
