@@ -22,10 +22,9 @@
  * Saturation mu_s_hat >= mu_k_hat + delta_s (the lower twin respects mu_s >= mu_k).
  *
  * The twins may run on a coarser grid than the observer (twin_fraction of its cells): three of
- * them then, at
- * mu_s_hat - delta_s, mu_s_hat and mu_s_hat + delta_s, so that the Newton step compares fits
- * made on one grid. A string of n cells costs about n^2 (n nodes, n steps per travel time), so
- * twins at half the cells cost a quarter each. */
+ * them then, at mu_s_hat - delta_s, mu_s_hat and mu_s_hat + delta_s, so that the Newton step
+ * compares fits made on one grid. A string of n cells costs about n^2 (n nodes, n steps per
+ * travel time), so twins at half the cells cost a quarter each. */
 #ifndef DS_OBSERVER_H
 #define DS_OBSERVER_H
 
