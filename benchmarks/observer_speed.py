@@ -46,6 +46,11 @@ def main() -> int:
     est = observer(rec)  # warm: the FMU extracted and loaded once
     times: dict[str, dict[str, list[float]]] = {"best": {"plant": [], "observer": []},
                                                 "baseline": {"plant": [], "observer": []}}
+    # on the best loop: the twins on coarser grids, and what the twins cost (the observer's
+    # own string alone: law 12 off, no twins)
+    variants = {f"twins {f:g}": ObserverConfig(gains={"twinCellFraction": f})
+                for f in TWIN_FRACTIONS}
+    variants["no twins"] = ObserverConfig(gains={"l_s": 0.0})
     load0 = os.getloadavg()
     for _ in range(args.repeat):
         for path in ("baseline", "best"):
@@ -56,16 +61,10 @@ def main() -> int:
             times[path]["plant"].append(timed(lambda: harness.simulate(start, STOP)))
             times[path]["observer"].append(timed(lambda: observer(rec)))
             if path == "best":
-                # what the twins cost: the observer's own string alone (law 12 off, no twins)
-                alone = ObserverConfig(gains={"l_s": 0.0})
-                times[path].setdefault("no twins", []).append(timed(lambda: estimate(rec, alone)))
-                for f in TWIN_FRACTIONS:
-                    cfg = ObserverConfig(gains={"twinCellFraction": f})
-                    times[path].setdefault(f"twins {f:g}", []).append(
-                        timed(lambda: estimate(rec, cfg)))
+                for name, cfg in variants.items():
+                    times[path].setdefault(name, []).append(timed(lambda: estimate(rec, cfg)))
     t = {p: {k: min(v) for k, v in d.items()} for p, d in times.items()}
-    coarse = {f: estimate(rec, ObserverConfig(gains={"twinCellFraction": f}))
-              for f in TWIN_FRACTIONS}
+    coarse = {f: estimate(rec, variants[f"twins {f:g}"]) for f in TWIN_FRACTIONS}
     print(f"case 1, {STOP:g} s at 100 Hz, 10 dB (seed 1); observer mu_s {est.mu_s:.4f}, "
           f"mu_k {est.mu_k:.4f}; best of {args.repeat}, interleaved")
     print("ratios (same run):")

@@ -60,12 +60,7 @@ static void outputs(const void *mp, void *vp, const unsigned char *wanted)
     v->tau_surface = ds_string_tau_top(s);
     v->omega_bit = ds_string_omega_bit(s);
     /* the passes over the whole string, only when read (fmu_model.h) */
-    if (FMU_OUTPUT_WANTED(wanted, DrillStringVars, stuck_fraction) ||
-        FMU_OUTPUT_WANTED(wanted, DrillStringVars, min_omega)) {
-        const DsStringSummary q = ds_string_summary(s);
-        v->stuck_fraction = q.stuck_fraction;
-        v->min_omega = q.min_omega;
-    }
+    MODEL_STRING_SUMMARY(s, wanted, DrillStringVars, v, min_omega, stuck_fraction);
     if (FMU_OUTPUT_WANTED(wanted, DrillStringVars, energy))
         v->energy =
             ds_string_energy(s) + 0.5 * m->rig.td.cfg.J * m->rig.td.omega * m->rig.td.omega;

@@ -129,12 +129,7 @@ static void outputs(const void *mp, void *vp, const unsigned char *wanted)
     }
     v->omega_bit_hat = ds_string_omega_bit(s);
     /* the pass over the whole string, only when read (fmu_model.h) */
-    if (FMU_OUTPUT_WANTED(wanted, FrictionObserverVars, min_omega_hat) ||
-        FMU_OUTPUT_WANTED(wanted, FrictionObserverVars, stuck_fraction_hat)) {
-        const DsStringSummary q = ds_string_summary(s);
-        v->min_omega_hat = q.min_omega;
-        v->stuck_fraction_hat = q.stuck_fraction;
-    }
+    MODEL_STRING_SUMMARY(s, wanted, FrictionObserverVars, v, min_omega_hat, stuck_fraction_hat);
     v->tau_surface_hat = o->ob.tau_hat;
     v->omega_td_hat = o->ob.omega_hat;
     v->e = o->ob.e;

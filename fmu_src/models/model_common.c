@@ -129,3 +129,11 @@ void model_grid_facts(const DsString *s, double *solver_step, int *n_nodes,
     *length_model = len;
     *travel_time = (ds_string_n_nodes(s) - 1) * ds_string_dt(s);
 }
+
+void model_summary_if(const DsString *s, int wanted, double *min_omega, double *stuck_fraction)
+{
+    if (!wanted) return;
+    const DsStringSummary q = ds_string_summary(s);
+    *min_omega = q.min_omega;
+    *stuck_fraction = q.stuck_fraction;
+}

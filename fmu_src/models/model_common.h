@@ -98,4 +98,14 @@ void model_log_grid(const DsString *s, const FmuEnv *env);
 void model_grid_facts(const DsString *s, double *solver_step, int *n_nodes,
                       double *length_model, double *travel_time);
 
+/* The string's min_omega and stuck_fraction into two fields of a model's variable struct
+ * Vars, with ds_string_summary's one pass over the string only when either is wanted
+ * (fmu_model.h); else the fields are left as they are. */
+void model_summary_if(const DsString *s, int wanted, double *min_omega, double *stuck_fraction);
+#define MODEL_STRING_SUMMARY(s, wanted, Vars, v, min_field, stuck_field)                     \
+    model_summary_if((s),                                                                   \
+                     FMU_OUTPUT_WANTED(wanted, Vars, min_field) ||                          \
+                         FMU_OUTPUT_WANTED(wanted, Vars, stuck_field),                      \
+                     &(v)->min_field, &(v)->stuck_field)
+
 #endif

@@ -133,6 +133,27 @@ static void test_no_friction(void)
     plant_free(&p);
 }
 
+/* RMS of a copy's bit-speed error against the plant's, and of the plant's bit speed [rpm]. */
+typedef struct BitRms {
+    double e2, s2;
+    long n;
+} BitRms;
+
+static void bit_rms_add(BitRms *r, const DsString *plant, const DsString *copy)
+{
+    const double wb = ds_string_summary(plant).omega_bit;
+    const double d = ds_string_summary(copy).omega_bit - wb;
+    r->e2 += d * d;
+    r->s2 += wb * wb;
+    r->n++;
+}
+
+static void bit_rms_rpm(const BitRms *r, double *rms, double *sig)
+{
+    *rms = sqrt(r->e2 / r->n) * 30.0 / PI;
+    *sig = sqrt(r->s2 / r->n) * 30.0 / PI;
+}
+
 static void test_tracking(void)
 {
     Plant p;
@@ -140,19 +161,13 @@ static void test_tracking(void)
     DsObserverGains g = default_gains();
     g.l_s = g.l_k = 0.0;
     DsObserver *o = make_observer(&p.sv, 0.34, 0.187, g);
-    double tm = 0.0, w = 0.0, e2 = 0.0, s2 = 0.0;
-    long n2 = 0;
+    double tm = 0.0, w = 0.0, rms, sig;
+    BitRms acc = {0.0, 0.0, 0};
     for (int n = 0; n < 6000; n++) {
         track(&p, o, &tm, &w);
-        if (n >= 2000) {
-            const double wb = ds_string_summary(p.s).omega_bit;
-            const double d = ds_string_summary(o->ob.s).omega_bit - wb;
-            e2 += d * d;
-            s2 += wb * wb;
-            n2++;
-        }
+        if (n >= 2000) bit_rms_add(&acc, p.s, o->ob.s);
     }
-    const double rms = sqrt(e2 / n2) * 30.0 / PI, sig = sqrt(s2 / n2) * 30.0 / PI;
+    bit_rms_rpm(&acc, &rms, &sig);
     check(rms < 20.0 && sig > 60.0,
           "true friction, noise-free: bit-speed RMS error %.2f rpm over 20-60 s (bit speed RMS "
           "%.1f rpm; bound 20 rpm)", rms, sig);
@@ -230,8 +245,8 @@ static void test_twin_grid(void)
           "twin_fraction 0.4: three twins of %d nodes (the observer %d), %ld / %ld solver steps "
           "per sample", ds_string_n_nodes(o->tw_hi.s), ds_string_n_nodes(o->ob.s),
           o->per_sync_tw, o->per_sync);
-    double tm = 0.0, w = 0.0, e2 = 0.0, s2 = 0.0;
-    long n2 = 0;
+    double tm = 0.0, w = 0.0, rms, sig;
+    BitRms acc = {0.0, 0.0, 0};
     int counts = 1;
     for (int n = 0; n < 6000; n++) {
         track(&p, o, &tm, &w);
@@ -239,17 +254,11 @@ static void test_twin_grid(void)
         counts &= ds_string_steps_taken(o->tw_hi.s) == want &&
                   ds_string_steps_taken(o->tw_mid.s) == want &&
                   ds_string_steps_taken(o->tw_lo.s) == want;
-        if (n >= 2000) {
-            const double wb = ds_string_summary(p.s).omega_bit;
-            const double d = ds_string_summary(o->tw_mid.s).omega_bit - wb;
-            e2 += d * d;
-            s2 += wb * wb;
-            n2++;
-        }
+        if (n >= 2000) bit_rms_add(&acc, p.s, o->tw_mid.s);
     }
     check(counts, "the twins end every sample on its end: %ld steps in 60 s",
           ds_string_steps_taken(o->tw_hi.s));
-    const double rms = sqrt(e2 / n2) * 30.0 / PI, sig = sqrt(s2 / n2) * 30.0 / PI;
+    bit_rms_rpm(&acc, &rms, &sig);
     check(rms < 20.0 && sig > 60.0,
           "the twin at mu_s_hat on the coarse grid, true friction: bit-speed RMS error %.2f rpm "
           "over 20-60 s (bit speed RMS %.1f rpm; bound 20 rpm)", rms, sig);
