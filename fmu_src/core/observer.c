@@ -171,7 +171,6 @@ DsObserver *ds_observer_create(const DsStringConfig *cfg, const DsSurvey *survey
     o->g = *g;
     o->J = J_TD;
     o->omega_c = cfg->omega_c;
-    o->dt = o->ob.dt;
     o->Z = Z;
     o->coulomb = ds_string_coulomb_scale(o->ob.s);
     o->per_sync = steps_per_sync(cfg, o->ob.dt);
@@ -206,8 +205,8 @@ void ds_observer_set_estimates(DsObserver *o, double mu_s_hat, double mu_k_hat)
     set_friction(o);
 }
 
-double ds_observer_dt(const DsObserver *o) { return o->dt; }
-double ds_observer_time(const DsObserver *o) { return (double)o->steps * o->dt; }
+double ds_observer_dt(const DsObserver *o) { return o->ob.dt; }
+double ds_observer_time(const DsObserver *o) { return (double)o->steps * o->ob.dt; }
 
 /* ---------------------------------------------------------------- stepping */
 
@@ -247,7 +246,7 @@ static void copy_step(const DsObserver *o, DsObsCopy *c, double tau_m, double om
 void ds_observer_step(DsObserver *o, double tau_m_meas, double omega_td_meas)
 {
     const DsObserverGains *g = &o->g;
-    const double dt = o->dt;
+    const double dt = o->ob.dt;
     const int twins = g->l_s > 0.0;
 
     copy_step(o, &o->ob, tau_m_meas, omega_td_meas, 1);

@@ -75,7 +75,6 @@ typedef struct DsObserver {
     DsObserverGains g;
     double J;             /* top-drive inertia [kg*m^2] */
     double omega_c;       /* [rad/s] */
-    double dt;
     double Z;             /* impedance of the top section [N*m*s] */
     double coulomb;       /* Coulomb torque per unit friction factor C [N*m] */
     /* adaptation state */
