@@ -127,7 +127,9 @@ def test_killing_the_scheduler_loses_no_run(tmp_path):
 
 
 def test_a_second_campaign_into_a_folder_in_use_is_refused(tmp_path):
-    spec = _spec(tmp_path / "spec.json", 30, 120.0)
+    # the first campaign must outlast the second's start-up (about 1 s): 30 records of 1200 s
+    # take about 10 s here, where 30 of 120 s (2 s) had finished first once the plant got faster
+    spec = _spec(tmp_path / "spec.json", 30, 1200.0)
     out = tmp_path / "out"
     first = _cli("campaign", str(spec), "--out", str(out), "--workers", "0", "--no-progress")
     try:
