@@ -26,9 +26,9 @@ RECORDS = [("1", "1", None), ("2", "2", None), ("1-text", "1-text", None),
 def main() -> int:
     hybrid = get_estimator("hybrid")
     worst_s = worst_k = 0.0
-    print("| record | mu_s true | mu_s hybrid | error | mu_k true | mu_k hybrid | error | "
-          "mu_s from | time [s] |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| record | mu_s true | mu_s hybrid | error | mu_s 90% interval | mu_k true | "
+          "mu_k hybrid | error | mu_s from | time [s] |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for label, name, depth in RECORDS:
         case = CASES[name]
         sv = dict(case.start_values)
@@ -42,7 +42,11 @@ def main() -> int:
         ek = est.mu_k / case.mu_k - 1.0
         worst_s, worst_k = max(worst_s, abs(es)), max(worst_k, abs(ek))
         mu_s = f"{est.mu_s:.4f}" if est.mu_s is not None else "None"
-        print(f"| {label} | {case.mu_s} | {mu_s} | {es:+.2%} | {case.mu_k} | {est.mu_k:.4f} | "
+        iv = est.intervals.get("mu_s")
+        covers = "" if iv is None else ("covers" if iv[0] <= case.mu_s <= iv[1] else "MISSES")
+        interval = "-" if iv is None else f"{iv[0]:.4f}-{iv[1]:.4f} ({covers})"
+        print(f"| {label} | {case.mu_s} | {mu_s} | {es:+.2%} | {interval} | {case.mu_k} | "
+              f"{est.mu_k:.4f} | "
               f"{ek:+.2%} | {str(est.diagnostics['sources']['mu_s']).replace('|', chr(92) + '|')} | "
               f"{dt:.1f} |", flush=True)
     print(f"worst |error|: mu_s {worst_s:.2%} (target 1%), mu_k {worst_k:.2%} (target 0.3%)")

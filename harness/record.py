@@ -101,7 +101,9 @@ class Record:
     fmu_guid, version : str or None
         The GUID of the FMU that made the record and the project version.
     meta : dict
-        Free-form JSON-able extras (campaign name, run id, sampled point ...).
+        Free-form JSON-able extras (campaign name, run id, sampled point ...). A simulated
+        record under a constant set-point holds it as ``omega_sp`` [rad/s] (what a replay of
+        the record needs; absent when a schedule drove the set-point).
     """
 
     time: np.ndarray

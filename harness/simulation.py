@@ -83,6 +83,8 @@ def simulate_with_truth(
     extra = dict(meta or {})
     if inputs is not None:
         extra.setdefault("inputs", getattr(inputs, "__name__", "custom"))
+    else:  # the constant set-point the run used: a replay of the record needs it
+        extra.setdefault("omega_sp", float(runner.get_real(["omega_sp"])[0]))
     record = Record(
         time=out.time,
         tau_m=out["tau_m"],

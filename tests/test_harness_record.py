@@ -10,6 +10,7 @@ import pytest
 
 import harness
 from harness.fmu import get_runner
+from harness.model_variables import plant_variable
 from harness.record import FORMAT, GroundTruth, Record, load_record, load_run, load_truth
 
 
@@ -44,7 +45,9 @@ def test_simulate_record_carries_its_metadata(sim, fmu_path):
     # the truth keeps the noise-free channels apart; tau_surface got no noise
     assert set(truth.clean) == {"tau_m", "omega_td"}
     assert not np.array_equal(truth.clean["tau_m"], rec.tau_m)
-    assert rec.meta == {"label": "case 2", "tags": [1, 2]}
+    # and the constant set-point the run used (the XML's start: no schedule, none given)
+    assert rec.meta == {"label": "case 2", "tags": [1, 2],
+                        "omega_sp": float(plant_variable("omega_sp").start)}
 
 
 def test_simulate_matches_the_runner_and_reuses_the_instance(fmu_path):

@@ -19,6 +19,7 @@ from estimators import EstimationError, get_estimator
 from estimators.hybrid import HYBRID_MODEL, Candidate, HybridConfig, combine, estimate
 from estimators.hybrid.combine import Z90
 from estimators.hybrid.estimator import ML_SOURCE, OBSERVER_SOURCE
+from estimators.hybrid.replay import REPLAY_SOURCE
 from estimators.ml.estimator import estimate as ml_estimate
 from estimators.ml.model_io import load_model, save_model
 from workflows.cases import CASES
@@ -79,9 +80,11 @@ def test_noise_free_case_1_mu_s_from_the_breakaway_within_1_percent(case1_600):
     assert est.mu_k == pytest.approx(case.mu_k, rel=0.003)
     assert est.mu_s == pytest.approx(case.mu_s, rel=0.01)
     src = est.diagnostics["sources"]
-    assert src["mu_k"] == "rdf" and src["mu_s"] == OBSERVER_SOURCE
+    # both fits of the start-up are decisive on a clean record and combined by their intervals
+    assert src["mu_k"] == "rdf" and src["mu_s"] == f"{REPLAY_SOURCE} + {OBSERVER_SOURCE}"
     cands = {c["source"]: c for c in est.diagnostics["candidates"]}
-    assert cands[OBSERVER_SOURCE]["decisive"] and cands[ML_SOURCE]["value"] is not None
+    assert cands[OBSERVER_SOURCE]["decisive"] and cands[REPLAY_SOURCE]["decisive"]
+    assert cands[ML_SOURCE]["value"] is not None and not cands[ML_SOURCE]["decisive"]
     for p in ("mu_s", "mu_k"):
         lo, hi = est.intervals[p]
         assert lo <= getattr(case, p) <= hi
@@ -91,8 +94,10 @@ def test_noise_free_case_1_mu_s_from_the_breakaway_within_1_percent(case1_600):
 
 
 def test_a_short_noisy_record_takes_mu_s_from_the_network_alone():
+    """Without the replay (a record without its set-point has none), a 120 s record at 10 dB
+    has only the network's mu_s."""
     rec = harness.add_noise(harness.simulate(CASES["1"].start_values, 120.0), 10.0, 0)
-    est = estimate(rec)
+    est = estimate(replace(rec, meta={}))
     cands = {c["source"]: c for c in est.diagnostics["candidates"]}
     assert cands[OBSERVER_SOURCE]["value"] is None
     assert "540 s" in cands[OBSERVER_SOURCE]["reason"]
@@ -100,15 +105,20 @@ def test_a_short_noisy_record_takes_mu_s_from_the_network_alone():
     assert est.mu_s == cands[ML_SOURCE]["value"]
     assert est.intervals["mu_s"] == pytest.approx(tuple(cands[ML_SOURCE]["interval"]))
     assert est.mu_k == pytest.approx(CASES["1"].mu_k, rel=0.02)
+    assert "set-point" in cands[REPLAY_SOURCE]["reason"]
 
 
 def test_another_depth_refuses_the_network_and_says_why_mu_s_is_missing():
     sv = {**CASES["1"].start_values, "bitDepth": 2000.0}
     rec = harness.add_noise(harness.simulate(sv, 120.0), 10.0, 0)
-    est = estimate(rec)
+    est = estimate(rec, HybridConfig(sources=(OBSERVER_SOURCE, ML_SOURCE)))
     assert est.mu_s is None and est.mu_k is not None
     assert "trained on another well" in est.reasons["mu_s"]
     assert "540 s" in est.reasons["mu_s"]
+    # the replay needs no training: it runs the record's own string
+    with_replay = estimate(rec)
+    assert with_replay.diagnostics["sources"]["mu_s"] == REPLAY_SOURCE
+    assert with_replay.mu_s == pytest.approx(CASES["1"].mu_s, rel=0.02)
     only_ml = estimate(rec, HybridConfig(sources=(ML_SOURCE,)))
     assert only_ml.mu_s is None and OBSERVER_SOURCE not in only_ml.reasons["mu_s"]
 
@@ -142,9 +152,11 @@ def test_steady_rotation_takes_mu_s_from_the_breakaway_at_the_rdf_mu_k():
     est = estimate(rec)
     assert est.mu_k == pytest.approx(case.mu_k, rel=0.003)
     assert est.mu_s == pytest.approx(case.mu_s, rel=0.01)
-    assert est.diagnostics["sources"]["mu_s"] == OBSERVER_SOURCE
+    assert est.diagnostics["sources"]["mu_s"] == f"{REPLAY_SOURCE} + {OBSERVER_SOURCE}"
     cands = {c["source"]: c for c in est.diagnostics["candidates"]}
     assert "trained on another well" in cands[ML_SOURCE]["reason"]
+    only_observer = estimate(rec, HybridConfig(sources=(OBSERVER_SOURCE, ML_SOURCE)))
+    assert only_observer.mu_s == pytest.approx(case.mu_s, rel=0.01)
 
 
 def test_the_comparison_reports_the_hybrid_its_candidates_and_the_baseline(tmp_path):
@@ -159,7 +171,8 @@ def test_the_comparison_reports_the_hybrid_its_candidates_and_the_baseline(tmp_p
     run_compare(cfg, tmp_path, workers=0, progress=False)
     doc = json.loads((tmp_path / "compare.json").read_text())
     rows = doc["cases"]["1"]["methods"]
-    assert {"hybrid", "baseline", "ml_given_mu_k", "observer_given_mu_k"} <= set(rows)
+    assert {"hybrid", "baseline", "ml_given_mu_k", "observer_given_mu_k",
+            "replay_given_mu_k"} <= set(rows)
     run = json.loads(next((tmp_path / "cases" / "1" / "runs").glob("*.json")).read_text())
     run = run.get("result", run)
     cands = {c["source"]: c for c in run["estimates"]["hybrid"]["diagnostics"]["candidates"]}

@@ -40,14 +40,16 @@ METHODS = ("observer", "rdf", "ml")
 #: the industry baseline (``--method``; ``./build.sh demo`` runs all five).
 ALL_METHODS = METHODS + ("hybrid", "baseline")
 #: The hybrid's mu_s candidates, reported as rows of their own: row name -> source.
-HYBRID_CANDIDATES = {"ml_given_mu_k": "ml | mu_k", "observer_given_mu_k": "observer | mu_k"}
+HYBRID_CANDIDATES = {"ml_given_mu_k": "ml | mu_k", "observer_given_mu_k": "observer | mu_k",
+                     "replay_given_mu_k": "replay | mu_k"}
 #: The rows of the tables, in order.
 TABLE_ROWS = METHODS + tuple(HYBRID_CANDIDATES) + ("hybrid", "baseline")
 METHOD_NAMES = {"observer": "adaptive observer", "rdf": "recursive dynamics",
                 "ml": "machine learning", "hybrid": "hybrid (RDF mu_k fixed)",
                 "baseline": "industry baseline (one factor)",
                 "ml_given_mu_k": "ML network, mu_k given (hybrid's)",
-                "observer_given_mu_k": "observer, mu_k given (hybrid's)"}
+                "observer_given_mu_k": "observer, mu_k given (hybrid's)",
+                "replay_given_mu_k": "start-up replay, mu_k given (hybrid's)"}
 PARAMETERS = ("mu_s", "mu_k")
 
 

@@ -42,6 +42,7 @@ from ..observer import estimate as observer_estimate
 from ..rdf import estimate as rdf_estimate
 from ..regime import torque_oscillation
 from .combine import Candidate, combine
+from .replay import REPLAY_SOURCE, ReplayConfig, replay_candidate
 
 #: The shipped network for mu_s with mu_k given (Well B at the case depth 2500 m).
 HYBRID_MODEL = MODELS_DIR / "hybrid_case_depth_2500m"
@@ -64,21 +65,26 @@ class HybridConfig:
     observer : ObserverConfig
         The observer's settings; the hybrid sets ``l_k = 0``, ``mu_k_0`` and the start-up
         stage's ``k_half_width = 0`` on top of them.
+    replay : ReplayConfig
+        The closed-loop replay of the start-up (:mod:`estimators.hybrid.replay`).
     sources : tuple of str
-        The mu_s candidates to run (:data:`OBSERVER_SOURCE`, :data:`ML_SOURCE`).
+        The mu_s candidates to run (:data:`OBSERVER_SOURCE`, :data:`ML_SOURCE`,
+        :data:`REPLAY_SOURCE`).
     """
 
     short_duration: float = 120.0
     ml_model: str | os.PathLike | None = None
     observer: ObserverConfig = field(default_factory=ObserverConfig)
-    sources: tuple[str, ...] = (OBSERVER_SOURCE, ML_SOURCE)
+    replay: ReplayConfig = field(default_factory=ReplayConfig)
+    sources: tuple[str, ...] = (REPLAY_SOURCE, OBSERVER_SOURCE, ML_SOURCE)
 
     def __post_init__(self) -> None:
         if not self.short_duration > 0.0:
             raise ValueError(f"short_duration = {self.short_duration} s must be > 0")
-        bad = [s for s in self.sources if s not in (OBSERVER_SOURCE, ML_SOURCE)]
+        known = (REPLAY_SOURCE, OBSERVER_SOURCE, ML_SOURCE)
+        bad = [s for s in self.sources if s not in known]
         if bad or not self.sources:
-            raise ValueError(f"sources must be among {OBSERVER_SOURCE!r}, {ML_SOURCE!r}; got "
+            raise ValueError(f"sources must be among {', '.join(map(repr, known))}; got "
                              f"{self.sources}")
 
 
@@ -166,6 +172,10 @@ def estimate(record: Record, config: HybridConfig | None = None) -> FrictionEsti
                               f"record: {rdf.reasons.get('mu_k', 'no reason given')}")
     mu_k, mu_k_interval = float(rdf.mu_k), rdf.intervals["mu_k"]
     candidates = []
+    replay: dict[str, Any] = {}
+    if REPLAY_SOURCE in cfg.sources:
+        candidate, replay = replay_candidate(record, mu_k, mu_k_interval, cfg.replay)
+        candidates.append(candidate)
     if OBSERVER_SOURCE in cfg.sources:
         candidates.append(observer_candidate(record, mu_k, cfg))
     if ML_SOURCE in cfg.sources:
@@ -194,6 +204,7 @@ def estimate(record: Record, config: HybridConfig | None = None) -> FrictionEsti
             "rdf": {"mu_k": mu_k, "interval": mu_k_interval, "runtime": rdf.runtime,
                     "samples_used": rdf.diagnostics.get("samples_used")},
             "short_duration": float(short.duration),
+            "replay": replay,
         })
 
 

@@ -1,0 +1,331 @@
+"""mu_s given mu_k from a closed-loop replay of the start-up (the ``replay | mu_k`` candidate).
+
+Why another look at the start-up. The observer's start-up stage (docs/observer.md) drives its
+copies with the *measured* motor torque, so at 10 dB the copies carry the torque noise through
+the top drive's inertia and the fit is unusable below 20 dB. A record whose top-drive
+controller and speed set-point are known can be replayed without any measured input: the plant
+model under its own controller, started from rest with the record's set-point, at the RDF's
+mu_k and a trial mu_s. The noise then stays in the measurement only. For white noise of
+standard deviation sigma_c on channel c, the least-squares cost
+
+    J(mu_s) = sum_c mean_n (y_c,replay[n] - y_c,measured[n])^2 / sigma_c^2
+
+over the first ``window`` seconds is, up to a constant, minus twice the log-likelihood over N
+samples divided by N. The noise adds n_channels to its expected value and leaves its minimum
+where it was. The stick-slip cycle loses its phase after some 25 s (docs/well-file.md), so the
+window is the first breakaway and a few cycles.
+
+The scan: mu_s from mu_k + ``coarse_step`` to ``ratio_max * mu_k`` in ``coarse_step``; then
+``+- fine_half_width`` around the coarse minimum in ``step``. mu_s is the midpoint of the best
+plateau there (the cost is piecewise constant in mu_s: whether a node breaks free in a given
+solver step). The same fine scan is repeated at both ends of the RDF's mu_k interval, centred
+at mu_s scaled by the ratio of the mu_k values, to carry mu_k's uncertainty.
+
+The 90% interval is the hull, over the three rows and the coarse scan, of the trial values
+whose cost is within the likelihood-ratio bound chi2_1(0.90) / N_eff of their row's minimum.
+N_eff is the number of samples per channel, shrunk by 2 f_b / f_s when the noise is
+band-limited at f_b (estimators.noise_level), since its samples are not independent then.
+
+The candidate identifies nothing, with the reason, when the record is not one it can replay:
+no speed set-point (``meta["omega_sp"]``, which :func:`harness.simulate_with_truth` writes
+for a constant set-point), no top-drive controller parameters, a torque-input record, a record
+that does not start at t = 0 from rest, or one shorter than the window. It also identifies
+nothing when the best replay does not reproduce the record: a matching replay leaves only the
+noise, and the noise is white or band-limited, while a wrong string, stick band or controller
+leaves a residual in the slow band of the stick-slip cycle. So each channel's residual is
+low-passed at ``gate_hz`` and its power compared with what explains it there: the noise's
+power in that band (from the noise model of estimators.noise_level) or, on a clean record,
+``resolution`` times the channel's own slow standard deviation, squared. Above
+``residual_rejected`` times that on any channel the replay is refused. Measured on case 2
+(docs/hybrid.md): the exact model leaves 1.0-1.5 at 10 dB and under 0.1 noise-free; a string
+100 m deeper than the record says, a stick band 10% wider or a PI 50% stiffer leave 3.3-5.0
+at 10 dB (and 7-29 noise-free), where unchecked the replay read mu_s -8% to -17%.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from harness.fmu import FmuError, FmuRunner, StartValue, default_fmu, get_runner
+from harness.record import Record
+
+from ..base import EstimationError
+from ..checks import Requirements, check_record
+from ..noise_level import NoiseLevel, band_shape, noise_level
+from ..observer_startup import best_plateau
+from .combine import Candidate
+
+REPLAY_SOURCE = "replay | mu_k"
+#: chi2 with one degree of freedom at 0.90: the likelihood-ratio bound of a 90% interval.
+CHI2_90 = 2.705543454095404
+#: Controller parameters each control mode needs besides the PI's (docs/model.md).
+MODE_PARAMETERS = {
+    "pi": (),
+    "softTorque": ("softTorqueImpedance", "softTorqueFrequency", "softTorqueDamping"),
+    "zTorque": ("zTorqueImpedance", "zTorqueCutoff"),
+    "switching": ("zTorqueImpedance", "zTorqueCutoff"),
+}
+#: What every replay needs besides the string: the damping, stick band and the top drive.
+REQUIREMENTS = Requirements(
+    "the replay", ("tau_m", "omega_td"),
+    ("omega_c", "k_t", "J_TD", "kp", "ki", "setpointTimeConstant", "controlMode"))
+#: The plant parameters the replay does not take from the record: the frictions it scans.
+_SCANNED = ("mu_s", "mu_k")
+
+
+@dataclass(frozen=True)
+class ReplayConfig:
+    """How the replay scans mu_s.
+
+    Attributes
+    ----------
+    window : float
+        Length of the replayed start-up [s]: the first breakaway of the reference cases ends
+        before 7 s, and the cycle holds its phase for some 25 s.
+    coarse_step, ratio_max : float
+        The coarse grid ``mu_k + coarse_step`` ... ``ratio_max * mu_k`` [-].
+    fine_half_width, step : float
+        The fine grid, ``+- fine_half_width`` around the coarse minimum in ``step`` [-]; the
+        rows at the ends of mu_k's interval use half that width.
+    plateau : float
+        Grid points within ``plateau * (median - min)`` of the fine minimum and contiguous
+        with it form the best plateau; its midpoint is mu_s.
+    gate_hz : float
+        The slow band [Hz] in which the best replay's residual is compared with the noise
+        (the stick-slip cycle and its first harmonics).
+    residual_rejected : float
+        The replay identifies nothing when the residual's power in that band exceeds this
+        many times what the noise explains (module docstring).
+    resolution : float
+        What a clean record's residual may keep in that band, as a fraction of the measured
+        channel's standard deviation there (the plateau's width in mu_s and the RDF's mu_k
+        error leave a small mismatch where there is no noise to hide it).
+    fmu : path or None
+        The plant FMU to replay with (default ``dist/DrillString.fmu``).
+    """
+
+    window: float = 20.0
+    coarse_step: float = 0.01
+    ratio_max: float = 2.5
+    fine_half_width: float = 0.02
+    step: float = 0.001
+    plateau: float = 0.02
+    gate_hz: float = 1.0
+    residual_rejected: float = 2.5
+    resolution: float = 0.05
+    fmu: str | os.PathLike | None = None
+
+    def __post_init__(self) -> None:
+        if not self.window > 4.0:
+            raise ValueError(f"window = {self.window} s must be > 4 s (the residual check leaves "
+                             "out a second at each end)")
+        if not (self.coarse_step > 0.0 and self.ratio_max > 1.0):
+            raise ValueError(f"need coarse_step = {self.coarse_step} > 0 and ratio_max = "
+                             f"{self.ratio_max} > 1")
+        if not 0.0 < self.step <= self.fine_half_width:
+            raise ValueError(f"need 0 < step = {self.step} <= fine_half_width = "
+                             f"{self.fine_half_width}")
+        if not (self.residual_rejected > 1.0 and self.resolution >= 0.0
+                and self.gate_hz > 0.0):
+            raise ValueError(f"need residual_rejected = {self.residual_rejected} > 1, resolution "
+                             f"= {self.resolution} >= 0 and gate_hz = {self.gate_hz} > 0")
+
+
+@dataclass
+class ReplayFit:
+    """What the replay found (``Candidate`` plus the scans, for diagnostics and plots).
+
+    Attributes
+    ----------
+    mu_s : float or None
+        The best plateau's midpoint at the RDF's mu_k [-]; None when refused.
+    interval : (float, float) or None
+        90% interval [-] (module docstring).
+    reason : str
+        Why mu_s is None ("" otherwise).
+    residual_ratio : dict
+        Channel -> the best replay's residual power in the slow band over what the noise
+        (or, on a clean record, the resolution) explains there (empty when not run).
+    rows : dict
+        ``mu_k -> (grid, cost)`` of each fine row.
+    coarse : (ndarray, ndarray)
+        The coarse grid and its cost.
+    channels : tuple of str
+        The compared channels.
+    runtime : float
+        [s].
+    """
+
+    mu_s: float | None
+    interval: tuple[float, float] | None
+    reason: str = ""
+    residual_ratio: dict[str, float] | None = None
+    rows: dict[float, tuple[np.ndarray, np.ndarray]] | None = None
+    coarse: tuple[np.ndarray, np.ndarray] | None = None
+    channels: tuple[str, ...] = ()
+    runtime: float = 0.0
+
+
+def replay_start(record: Record) -> dict[str, StartValue]:
+    """The plant start values that replay ``record`` (friction left to the scan).
+
+    Raises
+    ------
+    EstimationError
+        Naming what the record does not give, or why it cannot be replayed.
+    """
+    check_record(record, REQUIREMENTS)
+    mode = str(record.parameter("controlMode"))
+    if mode not in MODE_PARAMETERS:
+        raise EstimationError(f"controlMode = {mode!r}: the replay runs the record's own top-drive "
+                              f"controller, one of {', '.join(MODE_PARAMETERS)}; a torque-input "
+                              "record has no controller to replay")
+    check_record(record, Requirements("the replay", (), MODE_PARAMETERS[mode], well=False))
+    omega_sp = record.meta.get("omega_sp")
+    if omega_sp is None or not math.isfinite(float(omega_sp)):
+        raise EstimationError(
+            "the record does not give its constant speed set-point (meta omega_sp [rad/s]): the "
+            "replay starts the record's controller from rest with it (a simulated record with a "
+            "set-point schedule, or rig data, has none)")
+    if abs(float(record.time[0])) > 0.5 / float(record.sample_rate):
+        raise EstimationError(f"the record starts at t = {float(record.time[0]):g} s; the replay "
+                              "needs it from the set-point's start (t = 0)")
+    start: dict[str, StartValue] = {}
+    for source in (record.start_values, record.parameters):
+        start.update({k: v for k, v in source.items() if k not in _SCANNED})
+    start["omega_sp"] = float(omega_sp)
+    return start
+
+
+def _sigma(level: NoiseLevel, x: np.ndarray, fs: float) -> tuple[float, float]:
+    """Noise standard deviation of a channel and its independent-sample share (<= 1)."""
+    share = 1.0 if level.bandwidth is None else min(1.0, 2.0 * level.bandwidth / fs)
+    # a noise-free channel: its own finest detail stands in for the noise (the cost's scale)
+    return max(level.sigma, 1e-9 * max(float(np.std(x)), 1e-300)), share
+
+
+def slow_residual_ratio(residual: np.ndarray, measured: np.ndarray, level: NoiseLevel,
+                        fs: float, cfg: ReplayConfig) -> float:
+    """A replay residual's power below ``cfg.gate_hz`` over what explains it there: the noise
+    (``level``: its power in that band, from its spectrum model) or, if larger, ``cfg.resolution``
+    times the measured channel's own standard deviation in that band, squared. One second at
+    each end is left out (the filter's edges)."""
+    from scipy.signal import butter, sosfiltfilt
+
+    sos = butter(4, cfg.gate_hz, fs=fs, output="sos")
+    edge = int(fs)
+    slow_res = sosfiltfilt(sos, residual)[edge:-edge]
+    slow_meas = sosfiltfilt(sos, measured)[edge:-edge]
+    f = (np.arange(4096) + 0.5) * (fs / 2) / 4096
+    shape = band_shape(f, level.bandwidth, fs)
+    share = float(np.mean(band_shape(f, cfg.gate_hz, fs) * shape) / np.mean(shape))
+    explained = max(level.sigma**2 * share, (cfg.resolution * float(np.std(slow_meas))) ** 2,
+                    1e-300)
+    return float(np.mean(slow_res**2)) / explained
+
+
+def replay_fit(record: Record, mu_k: float, mu_k_interval: tuple[float, float],
+               cfg: ReplayConfig | None = None, runner: FmuRunner | None = None) -> ReplayFit:
+    """Scan mu_s at ``mu_k`` by replaying the record's start-up (module docstring)."""
+    cfg = cfg or ReplayConfig()
+    t0 = time.perf_counter()
+    try:
+        start = replay_start(record)
+        if record.duration < cfg.window:
+            raise EstimationError(f"the record lasts {record.duration:g} s; the replay fits the "
+                                  f"first {cfg.window:g} s")
+    except EstimationError as exc:
+        return ReplayFit(None, None, str(exc), runtime=time.perf_counter() - t0)
+    fs = float(record.sample_rate)
+    n = int(round(cfg.window * fs)) + 1
+    channels = tuple(c for c in ("omega_td", "tau_m", "tau_surface") if c in record.channels)
+    measured = {c: np.asarray(record.channel(c), float)[:n] for c in channels}
+    levels = {c: noise_level(np.asarray(record.channel(c), float), fs) for c in channels}
+    noise = {c: _sigma(levels[c], np.asarray(record.channel(c), float), fs) for c in channels}
+    omega_c = float(record.parameter("omega_c"))
+    sigma_w = noise["omega_td"][0]
+    omega_0 = float(np.median(measured["omega_td"][:max(1, int(0.25 * fs))]))
+    if abs(omega_0) > omega_c + 3.0 * sigma_w:
+        return ReplayFit(None, None, f"the record does not start at rest (omega_td over the first "
+                         f"0.25 s: median {omega_0:.3g} rad/s, stick band {omega_c:.3g} "
+                         "rad/s): the replay starts from rest", runtime=time.perf_counter() - t0)
+    n_eff = n * min(share for _, share in noise.values())
+    bound = CHI2_90 / n_eff
+    runner = runner or get_runner(cfg.fmu if cfg.fmu is not None else default_fmu("DrillString"))
+
+    def cost(mu_s: float, k: float) -> float:
+        out = runner.run({**start, "mu_s": float(mu_s), "mu_k": float(k)},
+                         stop_time=(n - 1) / fs, step=1.0 / fs, outputs=list(channels))
+        return float(sum(np.mean((out[c] - measured[c]) ** 2) / noise[c][0] ** 2
+                         for c in channels))
+
+    def scan(grid: np.ndarray, k: float) -> np.ndarray:
+        return np.array([cost(m, k) for m in grid])
+
+    try:
+        coarse = np.arange(mu_k + cfg.coarse_step, cfg.ratio_max * mu_k + 1e-12, cfg.coarse_step)
+        if coarse.size < 3:
+            raise EstimationError(f"mu_k = {mu_k:.4g} leaves fewer than 3 coarse trial values")
+        c_cost = scan(coarse, mu_k)
+        m0 = float(coarse[int(np.argmin(c_cost))])
+        fine = _grid(m0, cfg.fine_half_width, cfg.step, mu_k)
+        rows = {mu_k: (fine, scan(fine, mu_k))}
+        mu_s = best_plateau(fine, rows[mu_k][1], cfg.plateau)
+        for k in sorted(set(mu_k_interval) - {mu_k}):
+            g = _grid(mu_s * k / mu_k, 0.5 * cfg.fine_half_width, cfg.step, k)
+            rows[k] = (g, scan(g, k))
+    except (FmuError, EstimationError) as exc:
+        return ReplayFit(None, None, f"the replay failed: {exc}", runtime=time.perf_counter() - t0)
+    try:
+        best = runner.run({**start, "mu_s": mu_s, "mu_k": float(mu_k)}, stop_time=(n - 1) / fs,
+                          step=1.0 / fs, outputs=list(channels))
+    except FmuError as exc:
+        return ReplayFit(None, None, f"the replay failed: {exc}", runtime=time.perf_counter() - t0)
+    ratio = {c: slow_residual_ratio(best[c] - measured[c], measured[c], levels[c], fs, cfg)
+             for c in channels}
+    fit = ReplayFit(None, None, "", ratio, rows, (coarse, c_cost), channels,
+                    time.perf_counter() - t0)
+    worst = max(ratio, key=ratio.__getitem__)
+    if not ratio[worst] <= cfg.residual_rejected:
+        fit.reason = (f"the best replay does not reproduce the record's start-up: its {worst} "
+                      f"residual below {cfg.gate_hz:g} Hz holds {ratio[worst]:.1f} times what the "
+                      f"noise explains (at most {cfg.residual_rejected:g}); the model, the string "
+                      "or the controller does not describe this record")
+        return fit
+    lo, hi = mu_s, mu_s
+    for g, c in [*rows.values(), (coarse, c_cost)]:
+        inside = g[c <= float(np.min(c)) + bound]
+        lo, hi = min(lo, float(inside.min())), max(hi, float(inside.max()))
+    # the plateau's own extent and the fine grid's spacing are the scan's resolution
+    fit.mu_s, fit.interval = mu_s, (lo - 0.5 * cfg.step, hi + 0.5 * cfg.step)
+    return fit
+
+
+def _grid(centre: float, half_width: float, step: float, mu_k: float) -> np.ndarray:
+    """``centre +- half_width`` in ``step``, kept above mu_k (mu_s >= mu_k)."""
+    g = centre + step * np.arange(-round(half_width / step), round(half_width / step) + 1)
+    return g[g > mu_k]
+
+
+def replay_candidate(record: Record, mu_k: float, mu_k_interval: tuple[float, float],
+                     cfg: ReplayConfig | None = None) -> tuple[Candidate, dict[str, Any]]:
+    """The replay as a mu_s candidate (decisive when it reproduces the record) and a summary of
+    its fit for the diagnostics."""
+    fit = replay_fit(record, mu_k, mu_k_interval, cfg)
+    summary: Mapping[str, Any] = {"residual_ratio": fit.residual_ratio, "channels": fit.channels,
+                                  "runtime": fit.runtime}
+    if fit.mu_s is None:
+        return Candidate(REPLAY_SOURCE, None, None, fit.reason, fit.runtime), dict(summary)
+    assert fit.interval is not None
+    return (Candidate(REPLAY_SOURCE, fit.mu_s, fit.interval, "", fit.runtime, decisive=True),
+            dict(summary))
+
+
+__all__ = ["REPLAY_SOURCE", "ReplayConfig", "ReplayFit", "replay_candidate", "replay_fit",
+           "replay_start"]
