@@ -43,13 +43,27 @@ def test_noise_free_replay_finds_mu_s_within_half_a_percent(name, depth):
     assert max(fit.residual_ratio.values()) < 1.0
 
 
-def test_at_10_db_the_replay_holds_mu_s_within_2_percent_and_covers_it():
-    case = CASES["2"]
+@pytest.mark.parametrize("name", ["1", "2", "1-text"])
+def test_at_10_db_the_replay_holds_mu_s_within_2_percent_and_covers_it(name):
+    case = CASES[name]
     clean = harness.simulate(case.start_values, 120.0)
-    for seed in (0, 1, 2):
+    for seed in (0, 1):
         fit = _fit(harness.add_noise(clean, 10.0, seed))
         assert fit.mu_s == pytest.approx(case.mu_s, rel=0.02), (seed, fit.reason)
         assert fit.interval[0] <= case.mu_s <= fit.interval[1]
+
+
+def test_a_low_mu_k_within_its_interval_still_finds_the_valley():
+    """Given mu_k 2% low (the truth inside its interval), a scan at that mu_k alone finds
+    another valley (case 1 at 10 dB: +34%); the rows across the interval find the true one."""
+    case = CASES["1"]
+    rec = harness.add_noise(harness.simulate(case.start_values, 120.0), 10.0, 0)
+    k = 0.98 * case.mu_k
+    alone = replay_fit(rec, k, (k, k))
+    assert alone.mu_s is None and alone.held_back > 1.2 * case.mu_s
+    fit = replay_fit(rec, k, (0.96 * case.mu_k, 1.003 * case.mu_k))
+    assert fit.mu_s == pytest.approx(case.mu_s, rel=0.015), fit.reason
+    assert fit.mu_k == pytest.approx(case.mu_k, rel=0.006)
 
 
 def test_the_replay_runs_the_records_own_controller():
@@ -65,7 +79,7 @@ def test_the_replay_runs_the_records_own_controller():
 def test_a_record_the_model_does_not_describe_is_refused_by_its_residual(name, factor, snr):
     """A string 100 m deeper, a stick band 10% wider or a controller 50% stiffer than the record
     says: the best replay leaves a slow residual the noise does not explain (unchecked, they
-    would read mu_s -8%, +8% and -17%)."""
+    would read mu_s -8%, +8% and -17%: benchmarks/replay_check.py)."""
     case = CASES["2"]
     claimed = float(plant_variable(name).start)
     clean = harness.simulate({**case.start_values, name: factor * claimed}, 120.0)

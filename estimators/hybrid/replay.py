@@ -15,14 +15,20 @@ samples divided by N. The noise adds n_channels to its expected value and leaves
 where it was. The stick-slip cycle loses its phase after some 25 s (docs/well-file.md), so the
 window is the first breakaway and a few cycles.
 
-The scan: mu_s from mu_k + ``coarse_step`` to ``ratio_max * mu_k`` in ``coarse_step``; then
-``+- fine_half_width`` around the coarse minimum in ``step``. mu_s is the midpoint of the best
-plateau there (the cost is piecewise constant in mu_s: whether a node breaks free in a given
-solver step). The same fine scan is repeated at both ends of the RDF's mu_k interval, centred
-at mu_s scaled by the ratio of the mu_k values, to carry mu_k's uncertainty.
+The scan. mu_k is the RDF's up to its interval: the replay's cost is sharp in mu_k too (on
+case 1 at 10 dB, a mu_k 2% low sends the best mu_s to another valley 34% high), so mu_s is fitted
+on rows of mu_k across the RDF's 90% interval, at most ``mu_k_spacing`` apart. Coarse: at the
+RDF's mu_k and its interval's ends, mu_s from mu_k + ``coarse_step`` to ``ratio_max * mu_k`` in
+``coarse_step``. Fine: on every row, around the best coarse mu_s scaled by the ratio of the
+mu_k values, in ``step`` (``+- fine_half_width`` on the coarse winner's row, half that on the
+others). mu_s is the midpoint of the best plateau on the best row (the cost is piecewise
+constant in mu_s: whether a node breaks free in a given solver step).
 
-The 90% interval is the hull, over the three rows and the coarse scan, of the trial values
-whose cost is within the likelihood-ratio bound chi2_1(0.90) / N_eff of their row's minimum.
+The 90% interval is the hull, over the fine rows, of the trial values whose cost is within the
+likelihood-ratio bound chi2_1(0.90) / N_eff of their row's minimum (so it holds the RDF's mu_k
+uncertainty whole), and of any coarse trial within that bound of the best fit (another valley
+that fits as well), widened by half a grid step and ``systematic`` times mu_s (the plateau
+structure's own bias, which the likelihood does not see).
 N_eff is the number of samples per channel, shrunk by 2 f_b / f_s when the noise is
 band-limited at f_b (estimators.noise_level), since its samples are not independent then.
 
@@ -39,7 +45,7 @@ power in that band (from the noise model of estimators.noise_level) or, on a cle
 ``residual_rejected`` times that on any channel the replay is refused. Measured on case 2
 (docs/hybrid.md): the exact model leaves 1.0-1.5 at 10 dB and under 0.1 noise-free; a string
 100 m deeper than the record says, a stick band 10% wider or a PI 50% stiffer leave 3.3-5.0
-at 10 dB (and 7-29 noise-free), where unchecked the replay read mu_s -8% to -17%.
+at 10 dB (and 7-29 noise-free), where unchecked the replay read mu_s -17% to +8%.
 """
 
 from __future__ import annotations
@@ -92,7 +98,15 @@ class ReplayConfig:
         The coarse grid ``mu_k + coarse_step`` ... ``ratio_max * mu_k`` [-].
     fine_half_width, step : float
         The fine grid, ``+- fine_half_width`` around the coarse minimum in ``step`` [-]; the
-        rows at the ends of mu_k's interval use half that width.
+        other mu_k rows use half that width.
+    mu_k_spacing : float
+        The fine scan's mu_k rows cover the RDF's interval at most this far apart, relative to
+        mu_k [-] (at least its ends and mu_k itself).
+    systematic : float
+        Added to both ends of the interval, relative to mu_s [-]: the best plateau is not
+        centred on the truth even at the true mu_k (noise-free: -0.3% to +0.3% over the cases
+        and depths of docs/hybrid.md; case 1 at 10 dB: -0.7% in four seeds of four), which the
+        likelihood bound does not see.
     plateau : float
         Grid points within ``plateau * (median - min)`` of the fine minimum and contiguous
         with it form the best plateau; its midpoint is mu_s.
@@ -115,6 +129,8 @@ class ReplayConfig:
     ratio_max: float = 2.5
     fine_half_width: float = 0.02
     step: float = 0.001
+    mu_k_spacing: float = 0.01
+    systematic: float = 0.01
     plateau: float = 0.02
     gate_hz: float = 1.0
     residual_rejected: float = 2.5
@@ -128,6 +144,10 @@ class ReplayConfig:
         if not (self.coarse_step > 0.0 and self.ratio_max > 1.0):
             raise ValueError(f"need coarse_step = {self.coarse_step} > 0 and ratio_max = "
                              f"{self.ratio_max} > 1")
+        if not 0.0 <= self.systematic < 1.0:
+            raise ValueError(f"systematic = {self.systematic} must be in [0, 1)")
+        if not 0.0 < self.mu_k_spacing < 1.0:
+            raise ValueError(f"mu_k_spacing = {self.mu_k_spacing} must be in (0, 1)")
         if not 0.0 < self.step <= self.fine_half_width:
             raise ValueError(f"need 0 < step = {self.step} <= fine_half_width = "
                              f"{self.fine_half_width}")
@@ -154,12 +174,19 @@ class ReplayFit:
         (or, on a clean record, the resolution) explains there (empty when not run).
     rows : dict
         ``mu_k -> (grid, cost)`` of each fine row.
-    coarse : (ndarray, ndarray)
-        The coarse grid and its cost.
+    coarse : dict
+        ``mu_k -> (grid, cost)`` of the coarse scans (at the RDF's mu_k and its interval's
+        ends).
+    mu_k : float or None
+        The mu_k row of the best fit, within the RDF's interval [-] (diagnostics; the hybrid's
+        mu_k stays the RDF's).
     channels : tuple of str
         The compared channels.
     runtime : float
         [s].
+    held_back : float or None
+        The best plateau's midpoint when the residual check refused it (for diagnostics: what
+        the replay would have said; never an estimate).
     """
 
     mu_s: float | None
@@ -167,9 +194,11 @@ class ReplayFit:
     reason: str = ""
     residual_ratio: dict[str, float] | None = None
     rows: dict[float, tuple[np.ndarray, np.ndarray]] | None = None
-    coarse: tuple[np.ndarray, np.ndarray] | None = None
+    coarse: dict[float, tuple[np.ndarray, np.ndarray]] | None = None
     channels: tuple[str, ...] = ()
     runtime: float = 0.0
+    held_back: float | None = None
+    mu_k: float | None = None
 
 
 def replay_start(record: Record) -> dict[str, StartValue]:
@@ -268,42 +297,57 @@ def replay_fit(record: Record, mu_k: float, mu_k_interval: tuple[float, float],
     def scan(grid: np.ndarray, k: float) -> np.ndarray:
         return np.array([cost(m, k) for m in grid])
 
+    lo_k, hi_k = sorted((float(mu_k_interval[0]), float(mu_k_interval[1])))
+    lo_k, hi_k = min(lo_k, mu_k), max(hi_k, mu_k)
+    m = max(3, math.ceil((hi_k - lo_k) / (cfg.mu_k_spacing * mu_k)) + 1)
+    k_rows = sorted({float(k) for k in np.linspace(lo_k, hi_k, m)} | {float(mu_k)})
     try:
-        coarse = np.arange(mu_k + cfg.coarse_step, cfg.ratio_max * mu_k + 1e-12, cfg.coarse_step)
-        if coarse.size < 3:
-            raise EstimationError(f"mu_k = {mu_k:.4g} leaves fewer than 3 coarse trial values")
-        c_cost = scan(coarse, mu_k)
-        m0 = float(coarse[int(np.argmin(c_cost))])
-        fine = _grid(m0, cfg.fine_half_width, cfg.step, mu_k)
-        rows = {mu_k: (fine, scan(fine, mu_k))}
-        mu_s = best_plateau(fine, rows[mu_k][1], cfg.plateau)
-        for k in sorted(set(mu_k_interval) - {mu_k}):
-            g = _grid(mu_s * k / mu_k, 0.5 * cfg.fine_half_width, cfg.step, k)
+        coarse: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        for k in sorted({lo_k, float(mu_k), hi_k}):
+            grid = np.arange(k + cfg.coarse_step, cfg.ratio_max * k + 1e-12, cfg.coarse_step)
+            if grid.size < 3:
+                raise EstimationError(f"mu_k = {k:.4g} leaves fewer than 3 coarse trial values")
+            coarse[k] = (grid, scan(grid, k))
+        k_0 = min(coarse, key=lambda k: float(np.min(coarse[k][1])))
+        m_0 = float(coarse[k_0][0][int(np.argmin(coarse[k_0][1]))])
+        rows = {}
+        for k in k_rows:
+            half = cfg.fine_half_width if k == k_0 else 0.5 * cfg.fine_half_width
+            g = _grid(m_0 * k / k_0, half, cfg.step, k)
             rows[k] = (g, scan(g, k))
+        k_best = min(rows, key=lambda k: float(np.min(rows[k][1])))
+        mu_s = best_plateau(rows[k_best][0], rows[k_best][1], cfg.plateau)
     except (FmuError, EstimationError) as exc:
         return ReplayFit(None, None, f"the replay failed: {exc}", runtime=time.perf_counter() - t0)
     try:
-        best = runner.run({**start, "mu_s": mu_s, "mu_k": float(mu_k)}, stop_time=(n - 1) / fs,
+        best = runner.run({**start, "mu_s": mu_s, "mu_k": k_best}, stop_time=(n - 1) / fs,
                           step=1.0 / fs, outputs=list(channels))
     except FmuError as exc:
         return ReplayFit(None, None, f"the replay failed: {exc}", runtime=time.perf_counter() - t0)
     ratio = {c: slow_residual_ratio(best[c] - measured[c], measured[c], levels[c], fs, cfg)
              for c in channels}
-    fit = ReplayFit(None, None, "", ratio, rows, (coarse, c_cost), channels,
-                    time.perf_counter() - t0)
+    fit = ReplayFit(None, None, "", ratio, rows, coarse, channels, time.perf_counter() - t0,
+                    mu_k=k_best)
     worst = max(ratio, key=ratio.__getitem__)
     if not ratio[worst] <= cfg.residual_rejected:
         fit.reason = (f"the best replay does not reproduce the record's start-up: its {worst} "
                       f"residual below {cfg.gate_hz:g} Hz holds {ratio[worst]:.1f} times what the "
                       f"noise explains (at most {cfg.residual_rejected:g}); the model, the string "
                       "or the controller does not describe this record")
+        fit.held_back = mu_s
         return fit
+    # each mu_k row's likelihood set (mu_k ranges over the RDF's interval), and any coarse trial
+    # as good as the best: another basin that fits as well must lie inside the interval
+    j_best = float(np.min(rows[k_best][1]))
     lo, hi = mu_s, mu_s
-    for g, c in [*rows.values(), (coarse, c_cost)]:
-        inside = g[c <= float(np.min(c)) + bound]
-        lo, hi = min(lo, float(inside.min())), max(hi, float(inside.max()))
-    # the plateau's own extent and the fine grid's spacing are the scan's resolution
-    fit.mu_s, fit.interval = mu_s, (lo - 0.5 * cfg.step, hi + 0.5 * cfg.step)
+    sets = [g[c <= float(np.min(c)) + bound] for g, c in rows.values()]
+    sets += [g[c <= j_best + bound] for g, c in coarse.values()]
+    for inside in sets:
+        if inside.size:
+            lo, hi = min(lo, float(inside.min())), max(hi, float(inside.max()))
+    # the scan's resolution: the grid's half step, and the plateau structure's own bias
+    margin = 0.5 * cfg.step + cfg.systematic * mu_s
+    fit.mu_s, fit.interval = mu_s, (lo - margin, hi + margin)
     return fit
 
 
@@ -319,7 +363,8 @@ def replay_candidate(record: Record, mu_k: float, mu_k_interval: tuple[float, fl
     its fit for the diagnostics."""
     fit = replay_fit(record, mu_k, mu_k_interval, cfg)
     summary: Mapping[str, Any] = {"residual_ratio": fit.residual_ratio, "channels": fit.channels,
-                                  "runtime": fit.runtime}
+                                  "runtime": fit.runtime, "held_back": fit.held_back,
+                                  "mu_k_row": fit.mu_k}
     if fit.mu_s is None:
         return Candidate(REPLAY_SOURCE, None, None, fit.reason, fit.runtime), dict(summary)
     assert fit.interval is not None
