@@ -78,8 +78,8 @@ def test_the_replay_runs_the_records_own_controller():
                                               ("kp", 1.5, None)])
 def test_a_record_the_model_does_not_describe_is_refused_by_its_residual(name, factor, snr):
     """A string 100 m deeper, a stick band 10% wider or a controller 50% stiffer than the record
-    says: the best replay leaves a slow residual the noise does not explain (unchecked, they
-    would read mu_s -8%, +8% and -17%: benchmarks/replay_check.py)."""
+    says: the best replay leaves a slow residual the noise does not explain (unchecked, such
+    records read mu_s up to 16% off: benchmarks/replay_check.py)."""
     case = CASES["2"]
     claimed = float(plant_variable(name).start)
     clean = harness.simulate({**case.start_values, name: factor * claimed}, 120.0)

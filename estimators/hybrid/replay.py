@@ -15,14 +15,17 @@ samples divided by N. The noise adds n_channels to its expected value and leaves
 where it was. The stick-slip cycle loses its phase after some 25 s (docs/well-file.md), so the
 window is the first breakaway and a few cycles.
 
-The scan. mu_k is the RDF's up to its interval: the replay's cost is sharp in mu_k too (on
-case 1 at 10 dB, a mu_k 2% low sends the best mu_s to another valley 34% high), so mu_s is fitted
-on rows of mu_k across the RDF's 90% interval, at most ``mu_k_spacing`` apart. Coarse: at the
-RDF's mu_k and its interval's ends, mu_s from mu_k + ``coarse_step`` to ``ratio_max * mu_k`` in
-``coarse_step``. Fine: on every row, around the best coarse mu_s scaled by the ratio of the
-mu_k values, in ``step`` (``+- fine_half_width`` on the coarse winner's row, half that on the
-others). mu_s is the midpoint of the best plateau on the best row (the cost is piecewise
-constant in mu_s: whether a node breaks free in a given solver step).
+The scan, first at the RDF's mu_k: coarse, mu_s from mu_k + ``coarse_step`` to ``ratio_max *
+mu_k`` in ``coarse_step``; fine, ``+- fine_half_width`` around the coarse minimum in ``step``.
+mu_s is the midpoint of the best plateau (the cost is piecewise constant in mu_s: whether a
+node breaks free in a given solver step). Rows at the ends of the RDF's mu_k interval (half
+that width, around mu_s scaled with mu_k) are for the interval. When the replay at the RDF's
+mu_k fails the residual check below, the mu_k that reproduces the start-up is sought within
+the RDF's interval, since the replay is sharp in mu_k (case 1 at 10 dB: a mu_k 2% low sends
+the best mu_s to another valley, 34% high): coarse scans at the interval's ends, fine rows
+across it at most ``mu_k_spacing`` apart, the best row's plateau. The RDF's mu_k is tried
+first because on a clean record a neighbouring row may fit marginally better with a worse
+mu_s (the valley in (mu_s, mu_k) is oblique and stepped: case 1 at 2800 m, -2.6%).
 
 The 90% interval is the hull, over the fine rows, of the trial values whose cost is within the
 likelihood-ratio bound chi2_1(0.90) / N_eff of their row's minimum (so it holds the RDF's mu_k
@@ -44,8 +47,8 @@ power in that band (from the noise model of estimators.noise_level) or, on a cle
 ``resolution`` times the channel's own slow standard deviation, squared. Above
 ``residual_rejected`` times that on any channel the replay is refused. Measured on case 2
 (docs/hybrid.md): the exact model leaves 1.0-1.5 at 10 dB and under 0.1 noise-free; a string
-100 m deeper than the record says, a stick band 10% wider or a PI 50% stiffer leave 3.3-5.0
-at 10 dB (and 7-29 noise-free), where unchecked the replay read mu_s -17% to +8%.
+100 m deeper than the record says, a stick band 10% wider or a PI 50% stiffer leave 3.2-5.2
+at 10 dB (and 6.6-26 noise-free), where unchecked the replay read mu_s -16% to +9%.
 """
 
 from __future__ import annotations
@@ -299,37 +302,62 @@ def replay_fit(record: Record, mu_k: float, mu_k_interval: tuple[float, float],
 
     lo_k, hi_k = sorted((float(mu_k_interval[0]), float(mu_k_interval[1])))
     lo_k, hi_k = min(lo_k, mu_k), max(hi_k, mu_k)
-    m = max(3, math.ceil((hi_k - lo_k) / (cfg.mu_k_spacing * mu_k)) + 1)
-    k_rows = sorted({float(k) for k in np.linspace(lo_k, hi_k, m)} | {float(mu_k)})
+    coarse: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+    rows: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+
+    def coarse_scan(k: float) -> None:
+        grid = np.arange(k + cfg.coarse_step, cfg.ratio_max * k + 1e-12, cfg.coarse_step)
+        if grid.size < 3:
+            raise EstimationError(f"mu_k = {k:.4g} leaves fewer than 3 coarse trial values")
+        coarse[k] = (grid, scan(grid, k))
+
+    def fine_rows(ks: Any, k_0: float, m_0: float) -> float:
+        """Fine rows at ``ks`` around m_0 scaled from k_0; returns the best row's mu_k."""
+        for k in ks:
+            if k not in rows:
+                half = cfg.fine_half_width if k == k_0 else 0.5 * cfg.fine_half_width
+                g = _grid(m_0 * k / k_0, half, cfg.step, k)
+                rows[k] = (g, scan(g, k))
+        return min(rows, key=lambda k: float(np.min(rows[k][1])))
+
+    def residual(mu_s: float, k: float) -> dict[str, float]:
+        best = runner.run({**start, "mu_s": mu_s, "mu_k": k}, stop_time=(n - 1) / fs,
+                          step=1.0 / fs, outputs=list(channels))
+        return {c: slow_residual_ratio(best[c] - measured[c], measured[c], levels[c], fs, cfg)
+                for c in channels}
+
+    def passes(ratio: Mapping[str, float]) -> bool:
+        return max(ratio.values()) <= cfg.residual_rejected
+
     try:
-        coarse: dict[float, tuple[np.ndarray, np.ndarray]] = {}
-        for k in sorted({lo_k, float(mu_k), hi_k}):
-            grid = np.arange(k + cfg.coarse_step, cfg.ratio_max * k + 1e-12, cfg.coarse_step)
-            if grid.size < 3:
-                raise EstimationError(f"mu_k = {k:.4g} leaves fewer than 3 coarse trial values")
-            coarse[k] = (grid, scan(grid, k))
-        k_0 = min(coarse, key=lambda k: float(np.min(coarse[k][1])))
-        m_0 = float(coarse[k_0][0][int(np.argmin(coarse[k_0][1]))])
-        rows = {}
-        for k in k_rows:
-            half = cfg.fine_half_width if k == k_0 else 0.5 * cfg.fine_half_width
-            g = _grid(m_0 * k / k_0, half, cfg.step, k)
-            rows[k] = (g, scan(g, k))
-        k_best = min(rows, key=lambda k: float(np.min(rows[k][1])))
+        # first at the RDF's mu_k, the most robust estimate there is of it
+        k_best = float(mu_k)
+        coarse_scan(k_best)
+        m_0 = float(coarse[k_best][0][int(np.argmin(coarse[k_best][1]))])
+        fine_rows([k_best], k_best, m_0)
         mu_s = best_plateau(rows[k_best][0], rows[k_best][1], cfg.plateau)
+        ratio = residual(mu_s, k_best)
+        if not passes(ratio) and hi_k > lo_k:
+            # not reproduced there: look for the mu_k within the RDF's interval that does
+            coarse_scan(lo_k)
+            coarse_scan(hi_k)
+            k_0 = min(coarse, key=lambda k: float(np.min(coarse[k][1])))
+            m_0 = float(coarse[k_0][0][int(np.argmin(coarse[k_0][1]))])
+            m = max(3, math.ceil((hi_k - lo_k) / (cfg.mu_k_spacing * mu_k)) + 1)
+            ks = sorted({float(k) for k in np.linspace(lo_k, hi_k, m)} - {k_best})
+            if k_0 != k_best:  # its first row sat in the valley of the RDF's mu_k
+                del rows[k_best]
+            k_best = fine_rows([k_0, *ks, float(mu_k)], k_0, m_0)
+            mu_s = best_plateau(rows[k_best][0], rows[k_best][1], cfg.plateau)
+            ratio = residual(mu_s, k_best)
+        else:  # the interval's ends, for the interval
+            fine_rows([lo_k, hi_k], k_best, mu_s)
     except (FmuError, EstimationError) as exc:
         return ReplayFit(None, None, f"the replay failed: {exc}", runtime=time.perf_counter() - t0)
-    try:
-        best = runner.run({**start, "mu_s": mu_s, "mu_k": k_best}, stop_time=(n - 1) / fs,
-                          step=1.0 / fs, outputs=list(channels))
-    except FmuError as exc:
-        return ReplayFit(None, None, f"the replay failed: {exc}", runtime=time.perf_counter() - t0)
-    ratio = {c: slow_residual_ratio(best[c] - measured[c], measured[c], levels[c], fs, cfg)
-             for c in channels}
     fit = ReplayFit(None, None, "", ratio, rows, coarse, channels, time.perf_counter() - t0,
                     mu_k=k_best)
     worst = max(ratio, key=ratio.__getitem__)
-    if not ratio[worst] <= cfg.residual_rejected:
+    if not passes(ratio):
         fit.reason = (f"the best replay does not reproduce the record's start-up: its {worst} "
                       f"residual below {cfg.gate_hz:g} Hz holds {ratio[worst]:.1f} times what the "
                       f"noise explains (at most {cfg.residual_rejected:g}); the model, the string "
