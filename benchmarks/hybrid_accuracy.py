@@ -23,11 +23,16 @@ RECORDS = [("1", "1", None), ("2", "2", None), ("1-text", "1-text", None),
            ("1 @ 1800 m", "1", 1800.0), ("1 @ 2200 m", "1", 2200.0), ("1 @ 2800 m", "1", 2800.0)]
 
 
+def weights(w: dict) -> str:
+    """``source (share)`` of each source used, the table's pipes escaped."""
+    return " + ".join(f"{k} ({v:.1%})" for k, v in w.items()).replace("|", "\\|")
+
+
 def main() -> int:
     hybrid = get_estimator("hybrid")
     worst_s = worst_k = 0.0
     print("| record | mu_s true | mu_s hybrid | error | mu_s 90% interval | mu_k true | "
-          "mu_k hybrid | error | mu_s from | time [s] |")
+          "mu_k hybrid | error | mu_s from (weights) | time [s] |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for label, name, depth in RECORDS:
         case = CASES[name]
@@ -47,7 +52,7 @@ def main() -> int:
         interval = "-" if iv is None else f"{iv[0]:.4f}-{iv[1]:.4f} ({covers})"
         print(f"| {label} | {case.mu_s} | {mu_s} | {es:+.2%} | {interval} | {case.mu_k} | "
               f"{est.mu_k:.4f} | "
-              f"{ek:+.2%} | {str(est.diagnostics['sources']['mu_s']).replace('|', chr(92) + '|')} | "
+              f"{ek:+.2%} | {weights(est.diagnostics['weights'])} | "
               f"{dt:.1f} |", flush=True)
     print(f"worst |error|: mu_s {worst_s:.2%} (target 1%), mu_k {worst_k:.2%} (target 0.3%)")
     return 0

@@ -5,8 +5,8 @@ record then says, at 10 dB (seed 0) and noise-free.
     .venv/bin/python benchmarks/replay_check.py
 
 Prints per record the RDF's mu_k error, the replay's mu_s error (its value when the residual
-check refused it: ``held back``), the slow-residual ratios per channel and whether the check
-kept it (refused above ``ReplayConfig.residual_rejected``).
+check refused it: ``held back``), the slow-residual ratios per channel, whether the check
+kept it (refused above ``ReplayConfig.residual_rejected``) and the replay's wall time.
 """
 
 import sys
@@ -31,8 +31,9 @@ RECORDS = [("the exact model", None, 1.0), ("bit 4% deeper", "bitDepth", 1.04),
 
 def main() -> int:
     case = CASES["2"]
-    print("| record | SNR | RDF mu_k | replay mu_s | ratios omega_td / tau_m / tau_surface | kept |")
-    print("|---|---|---|---|---|---|")
+    print("| record | SNR | RDF mu_k | replay mu_s | ratios omega_td / tau_m / tau_surface | kept | "
+          "time [s] |")
+    print("|---|---|---|---|---|---|---|")
     for label, name, factor in RECORDS:
         truth = {} if name is None else {name: factor * float(plant_variable(name).start)}
         clean = harness.simulate({**case.start_values, **truth}, 120.0)
@@ -44,14 +45,15 @@ def main() -> int:
             try:
                 rdf = rdf_estimate(rec)
             except EstimationError as exc:
-                print(f"| {label} | {snr or 'clean'} | RDF refuses: {str(exc)[:60]}... | - | - | - |")
+                print(f"| {label} | {snr or 'clean'} | RDF refuses: {str(exc)[:60]}... | - | - | - | - |")
                 continue
             fit = replay_fit(rec, rdf.mu_k, rdf.intervals["mu_k"])
             value = fit.mu_s if fit.mu_s is not None else fit.held_back
             ratios = " / ".join(f"{v:.2f}" for v in (fit.residual_ratio or {}).values())
             shown = f"{value / case.mu_s - 1:+.2%}" if value is not None else fit.reason[:60]
             print(f"| {label} | {snr or 'clean'} | {rdf.mu_k / case.mu_k - 1:+.2%} | {shown} | "
-                  f"{ratios} | {'yes' if fit.mu_s is not None else 'no'} |", flush=True)
+                  f"{ratios} | {'yes' if fit.mu_s is not None else 'no'} | {fit.runtime:.2f} |",
+                  flush=True)
     return 0
 
 

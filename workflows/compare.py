@@ -168,7 +168,7 @@ def _diagnostics(method: str, d: dict[str, Any]) -> dict[str, Any]:
                 "omega_c_interval", "mu_k_sd")
         out = {k: d[k] for k in keep if k in d}
     elif method == "hybrid":
-        out = {k: d[k] for k in ("sources", "candidates", "weights", "rdf") if k in d}
+        out = {k: d[k] for k in ("sources", "candidates", "weights", "rdf", "replay") if k in d}
     elif method == "baseline":
         out = {k: d[k] for k in ("window", "tau_mean", "normal_force_model", "samples") if k in d}
     else:

@@ -189,10 +189,13 @@ def render_report(doc: Doc, figures: Sequence[Path] = (), out: Path | None = Non
          "below the paper's. Runtime per estimate: the estimator's own timing on a worker.", ""]
     if "hybrid" in cfg["methods"]:
         L += ["The **hybrid** (paper VI-D, docs/hybrid.md) gets the long record: mu_k is the RDF's on "
-              f"its first {cfg['short_duration']:g} s, fixed into two mu_s sources whose rows are "
-              "shown too: the observer with law (13) off at that mu_k (its start-up stage scanning "
-              "mu_s alone) and a network trained for mu_s with mu_k given (on the same first "
-              "seconds); mu_s is their combination by intervals.", ""]
+              f"its first {cfg['short_duration']:g} s, fixed into three mu_s sources whose rows are "
+              "shown too: a replay of the first 20 s by the plant model under the record's own "
+              "controller and set-point, from rest (least squares on mu_s), the observer with law "
+              "(13) off at that mu_k (its start-up stage scanning mu_s alone) and a network "
+              "trained for mu_s with mu_k given (on the same first seconds). mu_s is the replay's "
+              "where it reproduces the record (decisive), else the others' combination by "
+              "intervals.", ""]
     if "baseline" in cfg["methods"]:
         L += ["The **industry baseline** (docs/baseline.md) gets the short record: one friction "
               "factor from the mean surface torque after the start-up with the soft-string normal "
