@@ -3,12 +3,14 @@ start-up replay"): case 2, 120 s from rest, simulated with one parameter off fro
 record then says, at 10 dB (seed 0) and noise-free.
 
     .venv/bin/python benchmarks/replay_check.py
+    .venv/bin/python benchmarks/replay_check.py --modes    # under each top-drive control mode
 
 Prints per record the RDF's mu_k error, the replay's mu_s error (its value when the residual
 check refused it: ``held back``), the slow-residual ratios per channel, whether the check
 kept it (refused above ``ReplayConfig.residual_rejected``) and the replay's wall time.
 """
 
+import argparse
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -29,7 +31,36 @@ RECORDS = [("the exact model", None, 1.0), ("bit 4% deeper", "bitDepth", 1.04),
            ("k_t 2x", "k_t", 2.0), ("J_TD 1.2x", "J_TD", 1.2)]
 
 
+def modes() -> None:
+    """The replay under each control mode: cases 1 and 2, 120 s from rest, noise-free and at
+    10 dB, seeds 0-2."""
+    print("| case | controlMode | SNR | seed | replay mu_s | 90% interval | covers | max ratio |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name in ("1", "2"):
+        case = CASES[name]
+        for mode in ("pi", "softTorque", "zTorque", "switching"):
+            clean = harness.simulate({**case.start_values, "controlMode": mode}, 120.0)
+            for snr, seed in ((None, 0), (10.0, 0), (10.0, 1), (10.0, 2)):
+                rec = harness.add_noise(clean, snr, seed) if snr else clean
+                rdf = rdf_estimate(rec)
+                fit = replay_fit(rec, rdf.mu_k, rdf.intervals["mu_k"])
+                worst = max((fit.residual_ratio or {0: float("nan")}).values())
+                if fit.mu_s is None:
+                    print(f"| {name} | {mode} | {snr or 'clean'} | {seed} | None | - | - | "
+                          f"{worst:.2f} |", flush=True)
+                    continue
+                lo, hi = fit.interval
+                print(f"| {name} | {mode} | {snr or 'clean'} | {seed} | "
+                      f"{fit.mu_s / case.mu_s - 1:+.2%} | {lo:.4f}-{hi:.4f} | "
+                      f"{'yes' if lo <= case.mu_s <= hi else 'NO'} | {worst:.2f} |", flush=True)
+
+
 def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--modes", action="store_true", help="the replay under each control mode")
+    if ap.parse_args().modes:
+        modes()
+        return 0
     case = CASES["2"]
     print("| record | SNR | RDF mu_k | replay mu_s | ratios omega_td / tau_m / tau_surface | kept | "
           "time [s] |")

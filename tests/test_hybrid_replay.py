@@ -74,6 +74,19 @@ def test_the_replay_runs_the_records_own_controller():
     assert fit.mu_s == pytest.approx(case.mu_s, rel=0.01), fit.reason
 
 
+def test_a_flat_fit_gives_a_wide_interval_that_still_covers():
+    """Under zTorque nothing after the breakaway depends on mu_s: at 10 dB case 1's cost is
+    flat within the likelihood bound from 0.27 to 0.33, past the fine rows' edges, and the best
+    value is 12% low. The interval must say so (it reaches the first coarse trial outside the
+    bound; before that rule it stopped at 0.332 with the truth 0.34 outside)."""
+    case = CASES["1"]
+    clean = harness.simulate({**case.start_values, "controlMode": "zTorque"}, 120.0)
+    fit = _fit(harness.add_noise(clean, 10.0, 4))
+    lo, hi = fit.interval
+    assert lo <= case.mu_s <= hi
+    assert hi - lo > 0.2 * case.mu_s
+
+
 @pytest.mark.parametrize("name,factor,snr", [("bitDepth", 1.04, 10.0), ("omega_c", 1.1, 10.0),
                                               ("kp", 1.5, None)])
 def test_a_record_the_model_does_not_describe_is_refused_by_its_residual(name, factor, snr):

@@ -30,8 +30,11 @@ mu_s (the valley in (mu_s, mu_k) is oblique and stepped: case 1 at 2800 m, -2.6%
 The 90% interval is the hull, over the fine rows, of the trial values whose cost is within the
 likelihood-ratio bound chi2_1(0.90) / N_eff of their row's minimum (so it holds the RDF's mu_k
 uncertainty whole), and of any coarse trial within that bound of the best fit (another valley
-that fits as well), widened by half a grid step and ``systematic`` times mu_s (the plateau
-structure's own bias, which the likelihood does not see).
+that fits as well). Where a fine row's set reaches the edge of its grid (a flat cost: under
+zTorque, with no stick-slip after the breakaway, case 1 at 10 dB is flat within the bound from
+mu_s 0.27 to 0.33), the interval reaches the first coarse trial outside the bound on that side.
+It is then widened by half a grid step and ``systematic`` times mu_s (the plateau structure's
+own bias, which the likelihood does not see).
 N_eff is the number of samples per channel, shrunk by 2 f_b / f_s when the noise is
 band-limited at f_b (estimators.noise_level), since its samples are not independent then.
 
@@ -368,11 +371,24 @@ def replay_fit(record: Record, mu_k: float, mu_k_interval: tuple[float, float],
     # as good as the best: another basin that fits as well must lie inside the interval
     j_best = float(np.min(rows[k_best][1]))
     lo, hi = mu_s, mu_s
-    sets = [g[c <= float(np.min(c)) + bound] for g, c in rows.values()]
-    sets += [g[c <= j_best + bound] for g, c in coarse.values()]
-    for inside in sets:
-        if inside.size:
-            lo, hi = min(lo, float(inside.min())), max(hi, float(inside.max()))
+    open_below = open_above = False
+    for g, c in rows.values():
+        inside = c <= float(np.min(c)) + bound
+        lo, hi = min(lo, float(g[inside].min())), max(hi, float(g[inside].max()))
+        open_below, open_above = open_below or bool(inside[0]), open_above or bool(inside[-1])
+    for g, c in coarse.values():
+        inside = np.flatnonzero(c <= j_best + bound)
+        if inside.size == 0:
+            continue
+        first, last = int(inside[0]), int(inside[-1])
+        # a fine row whose set reaches its edge does not bound the interval there (a flat
+        # cost, e.g. no stick-slip after the breakaway): it then reaches the first coarse
+        # trial outside the set, where the bound is known to be crossed
+        if open_below:
+            first = max(first - 1, 0)
+        if open_above:
+            last = min(last + 1, g.size - 1)
+        lo, hi = min(lo, float(g[first])), max(hi, float(g[last]))
     # the scan's resolution: the grid's half step, and the plateau structure's own bias
     margin = 0.5 * cfg.step + cfg.systematic * mu_s
     fit.mu_s, fit.interval = mu_s, (lo - margin, hi + margin)
