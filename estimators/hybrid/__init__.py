@@ -1,9 +1,10 @@
-"""The combined methodology (paper VI-D): mu_k from the RDF fixed into the observer's and a
-network's mu_s, the mu_s candidates combined by their intervals. See docs/hybrid.md.
+"""The combined methodology (paper VI-D): mu_k from the RDF fixed into a replay of the record's
+start-up, the observer's and a network's mu_s, the mu_s candidates combined by their
+intervals. See docs/hybrid.md.
 
 >>> from estimators.hybrid import estimate
 >>> est = estimate(record)       # FrictionEstimate(method="hybrid", mu_s=..., mu_k=...)
->>> est.diagnostics["sources"]   # {"mu_k": "rdf", "mu_s": "observer | mu_k + ml | mu_k"}
+>>> est.diagnostics["sources"]   # {"mu_k": "rdf", "mu_s": "replay | mu_k"}
 """
 
 from .combine import Candidate, combine

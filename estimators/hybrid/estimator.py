@@ -5,6 +5,10 @@
    record if shorter). The RDF's mu_k is the most robust of the three (docs/robustness.md).
 2. mu_s candidates, each with mu_k fixed at the RDF's value:
 
+   - ``replay | mu_k`` (:mod:`estimators.hybrid.replay`): the record's own string and top-drive
+     controller replayed from rest with its set-point, mu_s fitted by least squares to the
+     first 20 s (mu_k within the RDF's interval); decisive when the replay reproduces the
+     record; it needs the record's constant set-point and controller parameters;
    - ``observer | mu_k``: the adaptive observer with law (13) off (``l_k = 0``, mu_k_hat held
      at the RDF's mu_k) on the whole record, its start-up stage scanning mu_s alone at that
      mu_k (``k_half_width = 0``); it needs a 600 s record (docs/observer.md) and gives mu_s
@@ -14,9 +18,10 @@
      (:mod:`workflows.hybrid_network`), on the same first seconds as the RDF; its interval is
      widened by how far the network's mu_s moves across the RDF's mu_k interval.
 
-3. mu_s is their combination by intervals (:func:`estimators.hybrid.combine.combine`); a
-   candidate that does not apply (record too short, another well, steady rotation) is left out
-   with its reason, and contradicting candidates give None with both values.
+3. mu_s is their combination by intervals (:func:`estimators.hybrid.combine.combine`: the
+   decisive ones alone when there are any); a candidate that does not apply (no set-point,
+   record too short, another well, steady rotation) is left out with its reason, and
+   contradicting candidates give None with both values.
 
 ``diagnostics["sources"]`` says where each returned number came from.
 """
@@ -139,8 +144,8 @@ def estimate(record: Record, config: HybridConfig | None = None) -> FrictionEsti
     ----------
     record : Record
         What the RDF needs (tau_surface, omega_td, the string) on its first ``short_duration``
-        seconds; the observer candidate needs the record to last 600 s, the network's a record
-        of the well it was trained on.
+        seconds; the replay needs the record's set-point and controller from rest, the observer
+        candidate a 600 s record, the network's a record of the well it was trained on.
     config : HybridConfig, optional
 
     Returns
@@ -151,7 +156,8 @@ def estimate(record: Record, config: HybridConfig | None = None) -> FrictionEsti
         omega_c as the RDF gives it. ``diagnostics``: ``sources`` (parameter -> where it
         came from), ``candidates`` (each mu_s candidate: source, value, interval, reason,
         runtime), ``weights`` (of the candidates used), ``rdf`` (the RDF's mu_k, its interval,
-        samples used), ``short_duration`` [s].
+        samples used), ``short_duration`` [s], ``replay`` (the replay's slow-residual ratios,
+        channels, runtime, mu_k row and a held-back value; empty when not run).
 
     Raises
     ------
