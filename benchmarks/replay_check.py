@@ -4,6 +4,7 @@ record then says, at 10 dB (seed 0) and noise-free.
 
     .venv/bin/python benchmarks/replay_check.py
     .venv/bin/python benchmarks/replay_check.py --modes    # under each top-drive control mode
+    .venv/bin/python benchmarks/replay_check.py --sensors  # sensor and grid errors (case 1)
 
 Prints per record the RDF's mu_k error, the replay's mu_s error (its value when the residual
 check refused it: ``held back``), the slow-residual ratios per channel, whether the check
@@ -13,6 +14,8 @@ kept it (refused above ``ReplayConfig.residual_rejected``) and the replay's wall
 import argparse
 import sys
 from dataclasses import replace
+
+import numpy as np
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
@@ -55,11 +58,53 @@ def modes() -> None:
                       f"{'yes' if lo <= case.mu_s <= hi else 'NO'} | {worst:.2f} |", flush=True)
 
 
+def _delayed(x: np.ndarray, k: int) -> np.ndarray:
+    return np.r_[np.full(k, x[0]), x[:-k]]
+
+
+def sensors() -> None:
+    """The replay on case 1 (120 s from rest) whose sensors or plant grid differ from what the
+    record says (docs/robustness.md's rows), noise-free and at 10 dB, seeds 0-1."""
+    g = float(plant_variable("pipe.G").start)
+    rows = [
+        ("both torques 3% high", {}, {}, lambda r: replace(r, tau_m=1.03 * r.tau_m,
+                                                           tau_surface=1.03 * r.tau_surface)),
+        ("both torques +500 N.m", {}, {}, lambda r: replace(r, tau_m=r.tau_m + 500.0,
+                                                            tau_surface=r.tau_surface + 500.0)),
+        ("torques 50 ms late", {}, {}, lambda r: replace(r, tau_m=_delayed(r.tau_m, 5),
+                                                         tau_surface=_delayed(r.tau_surface, 5))),
+        ("drill-pipe G +5%", {"pipe.G": 1.05 * g}, {"pipe.G": g}, None),
+        ("plant on 4000 cells, told 1000", {"nCells": 4000}, {"nCells": 1000}, None),
+    ]
+    case = CASES["1"]
+    print("| record | SNR | seed | RDF mu_k | replay mu_s | kept | covers | max ratio |")
+    print("|---|---|---|---|---|---|---|---|")
+    for label, plant, told, change in rows:
+        clean = harness.simulate({**case.start_values, **plant}, 120.0)
+        clean = change(clean) if change else clean
+        clean = replace(clean, parameters={**clean.parameters, **told})
+        for snr, seed in ((None, 0), (10.0, 0), (10.0, 1)):
+            rec = harness.add_noise(clean, snr, seed) if snr else clean
+            rdf = rdf_estimate(rec)
+            fit = replay_fit(rec, rdf.mu_k, rdf.intervals["mu_k"])
+            value = fit.mu_s if fit.mu_s is not None else fit.held_back
+            covers = "-" if fit.interval is None else (
+                "yes" if fit.interval[0] <= case.mu_s <= fit.interval[1] else "NO")
+            print(f"| {label} | {snr or 'clean'} | {seed} | {rdf.mu_k / case.mu_k - 1:+.2%} | "
+                  f"{value / case.mu_s - 1:+.2%} | {'yes' if fit.mu_s is not None else 'no'} | "
+                  f"{covers} | {max(fit.residual_ratio.values()):.2f} |", flush=True)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--modes", action="store_true", help="the replay under each control mode")
-    if ap.parse_args().modes:
+    ap.add_argument("--sensors", action="store_true", help="sensor and grid errors (case 1)")
+    args = ap.parse_args()
+    if args.modes:
         modes()
+        return 0
+    if args.sensors:
+        sensors()
         return 0
     case = CASES["2"]
     print("| record | SNR | RDF mu_k | replay mu_s | ratios omega_td / tau_m / tau_surface | kept | "
