@@ -1,8 +1,9 @@
 """The comparison job (workflows.compare) and the estimators' accuracy regression.
 
 The regression test runs a reduced comparison, the full job's first CI_RUNS noise seeds (every
-case, every estimator, the full job's records: 600 s for the observer, its first 120 s for
-the RDF and the ML estimator, 10 dB), on two dask workers, and checks every cell of Tables
+case, the paper's three estimators and the hybrid, the full job's records: 600 s for the
+observer and the hybrid, its first 120 s for the RDF and the ML estimator, 10 dB), on two dask
+workers, and checks every cell of Tables
 II/III against thresholds derived from MEASURED below. The runs are deterministic (fixed seeds,
 deterministic plant and estimators), so the measured figures reproduce exactly on this
 machine; the margins let a change through that moves the estimates by less than their
@@ -36,33 +37,44 @@ from workflows.compare import (CompareConfig, EstimateRun, ParamStats, aggregate
                              case_documents, case_spec, estimate_one, run_compare)
 from harness.noise import NoiseSpec  # noqa: E402
 
-#: The reduced comparison of CI: seeds 0..CI_RUNS-1 of every case, the full job's settings.
+#: The reduced comparison of CI: seeds 0..CI_RUNS-1 of every case, the full job's settings, the
+#: paper's three estimators and the hybrid.
 CI_RUNS = 6
-CI_CONFIG = CompareConfig(runs=CI_RUNS)
+CI_METHODS = METHODS + ("hybrid",)
+CI_CONFIG = CompareConfig(runs=CI_RUNS, methods=CI_METHODS)
 
 #: Measured (bias, std) of the reduced comparison, per (case, method, parameter).
 #: Provenance: 2026-12-12, `.venv/bin/python tests/test_compare.py out/compare-full`, i.e.
 #: seeds 0..5 of the full 75-run job of the README (`benchmarks/compare_speed.py`), whose run
 #: files are those of the reduced run; observer of main at 387ba8c. The observer's start-up
 #: stage (issue #4) has weight 0 at 10 dB, so its 10 dB figures are those of 5346aa1; its twins'
-#: vectorised step (after 3631de7) changed no digit (full run of 11:10 UTC, same table). For
-#: reference, the 75-run figures are in the README ("Comparison with the paper").
+#: vectorised step (after 3631de7) changed no digit (full run of 11:10 UTC, same table). The
+#: hybrid's cells: 2026-12-18, the same command on out/compare8 (the 75-run job of
+#: docs/hybrid.md, its start-up replay at 6207022; the later interval rule for flat costs moves
+#: no estimate). For reference, the 75-run figures are in the README ("Comparison with the
+#: paper").
 MEASURED: dict[tuple[str, str, str], tuple[float, float]] = {
     ('1', 'observer', 'mu_s'): (-0.00655, 0.01429),
     ('1', 'observer', 'mu_k'): (-0.00203, 0.00056),
     ('1', 'rdf', 'mu_k'): (-0.00013, 0.00240),
     ('1', 'ml', 'mu_s'): (+0.01894, 0.00355),
     ('1', 'ml', 'mu_k'): (+0.00033, 0.00056),
+    ('1', 'hybrid', 'mu_s'): (-0.00180, 0.00115),
+    ('1', 'hybrid', 'mu_k'): (-0.00020, 0.00227),
     ('2', 'observer', 'mu_s'): (-0.02164, 0.01316),
     ('2', 'observer', 'mu_k'): (-0.00026, 0.00104),
     ('2', 'rdf', 'mu_k'): (+0.00163, 0.00285),
     ('2', 'ml', 'mu_s'): (+0.00538, 0.00519),
     ('2', 'ml', 'mu_k'): (-0.00348, 0.00085),
+    ('2', 'hybrid', 'mu_s'): (+0.00135, 0.00385),
+    ('2', 'hybrid', 'mu_k'): (+0.00151, 0.00294),
     ('1-text', 'observer', 'mu_s'): (-0.00621, 0.00398),
     ('1-text', 'observer', 'mu_k'): (+0.00087, 0.00068),
     ('1-text', 'rdf', 'mu_k'): (+0.00107, 0.00192),
     ('1-text', 'ml', 'mu_s'): (+0.04381, 0.00472),
     ('1-text', 'ml', 'mu_k'): (-0.00527, 0.00111),
+    ('1-text', 'hybrid', 'mu_s'): (+0.00183, 0.00232),
+    ('1-text', 'hybrid', 'mu_k'): (+0.00124, 0.00192),
 }
 
 
@@ -104,7 +116,7 @@ def reduced(tmp_path_factory: pytest.TempPathFactory):
     return out, res, on_disk
 
 
-CELLS = [(c, m, p) for c in CASES for m in METHODS for p in ("mu_s", "mu_k")
+CELLS = [(c, m, p) for c in CASES for m in CI_METHODS for p in ("mu_s", "mu_k")
          if not (m == "rdf" and p == "mu_s")]
 
 
@@ -113,7 +125,7 @@ def test_reduced_comparison_is_complete(reduced):
     for c in CASES:
         cs = res.cases[c]
         assert cs["n_done"] == CI_RUNS and cs["n_failed_runs"] == 0
-        for m in METHODS:
+        for m in CI_METHODS:
             assert cs["methods"][m]["n_ok"] == CI_RUNS, cs["methods"][m]["errors"]
     # the RDF reports no mu_s (N.A. in the paper too)
     assert "mu_s" not in res.cases["1"]["methods"]["rdf"]["params"]
@@ -145,8 +157,8 @@ def test_resume_makes_no_new_run(reduced):
                for c in again.doc["campaigns"].values())
     assert _measured_from(again.cases) == _measured_from(res.cases)
     # fewer runs than are on disk: only those seeds are aggregated
-    fewer = run_compare(CompareConfig(runs=2, cases=("1",)), out, workers=0, progress=False,
-                        figures=False)
+    fewer = run_compare(CompareConfig(runs=2, cases=("1",), methods=CI_METHODS), out, workers=0,
+                        progress=False, figures=False)
     assert fewer.cases["1"]["methods"]["rdf"]["params"]["mu_k"]["n"] == 2
 
 
