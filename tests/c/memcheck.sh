@@ -8,7 +8,8 @@
 #
 #   tests/c/memcheck.sh       after ./build.sh; needs valgrind (.ci/install-tools.sh)
 #
-# Environment: CC (default cc). Exits 0 only if every run passed with zero findings.
+# Environment: CC (default cc), MEMCHECK_JOBS (runs at once; default one per core). Exits 0 only
+# if every run passed with zero findings.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 
@@ -27,26 +28,46 @@ VALGRIND=(valgrind --tool=memcheck --error-exitcode=97 --leak-check=full
           --track-origins=no)
 
 mkdir -p "$OUT"
+rm -f "$OUT"/*.result
 status=0
 findings=0
+# the runs are independent and valgrind is single-threaded: MEMCHECK_JOBS of them at a time
+# (default: one per core; CI runs the test suite on one core, so the second is otherwise idle)
+JOBS=${MEMCHECK_JOBS:-$(nproc 2>/dev/null || echo 1)}
+RUNS=()
 
+# memcheck NAME CMD...: starts NAME's run in the background (at most JOBS at once); its exit
+# code and time go to $OUT/NAME.result, read by report_runs
 memcheck() {
     local name=$1
     shift
-    local log="$OUT/$name.valgrind.log" t0=$SECONDS
+    RUNS+=("$name")
+    while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n; done
     echo "== valgrind $name"
-    "${VALGRIND[@]}" --log-file="$log" "$@" > "$OUT/$name.out" 2>&1
-    local rc=$?
-    local errors
-    errors=$(sed -n 's/.*ERROR SUMMARY: \([0-9]*\) errors.*/\1/p' "$log" | tail -1)
-    errors=${errors:-1}
-    findings=$((findings + errors))
-    echo "== memcheck $name: exit code $rc, $errors errors (leaks included), $((SECONDS - t0)) s"
-    if [ "$rc" -ne 0 ] || [ "$errors" -ne 0 ]; then
-        status=1
-        grep -E "FAIL" "$OUT/$name.out" | head -20
-        sed -n '/^==[0-9]*== [A-Z]/,$p' "$log" | head -60
-    fi
+    (
+        t0=$SECONDS
+        "${VALGRIND[@]}" --log-file="$OUT/$name.valgrind.log" "$@" > "$OUT/$name.out" 2>&1
+        echo "$? $((SECONDS - t0))" > "$OUT/$name.result"
+    ) &
+}
+
+# report_runs: waits for every run, then one summary line per run in the order they started
+report_runs() {
+    wait
+    local name rc secs errors log
+    for name in "${RUNS[@]}"; do
+        log="$OUT/$name.valgrind.log"
+        read -r rc secs < "$OUT/$name.result" || { rc=1; secs=0; }
+        errors=$(sed -n 's/.*ERROR SUMMARY: \([0-9]*\) errors.*/\1/p' "$log" | tail -1)
+        errors=${errors:-1}
+        findings=$((findings + errors))
+        echo "== memcheck $name: exit code $rc, $errors errors (leaks included), $secs s"
+        if [ "$rc" -ne 0 ] || [ "$errors" -ne 0 ]; then
+            status=1
+            grep -E "FAIL" "$OUT/$name.out" | head -20
+            sed -n '/^==[0-9]*== [A-Z]/,$p' "$log" | head -60
+        fi
+    done
 }
 
 # the start-up stage's copies on a coarser grid: the same code paths under valgrind in a fifth
@@ -67,6 +88,7 @@ if cbuild "$OUT" fmu_driver CFLAGS tests/c/fmu_driver.c; then
     done
 else status=1; fi
 
+report_runs
 echo "== memcheck: $findings findings in all"
 if [ $status -eq 0 ]; then echo "== memcheck: all passed"; else echo "== memcheck: FAILED"; fi
 exit $status
