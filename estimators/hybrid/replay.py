@@ -18,8 +18,11 @@ window is the first breakaway and a few cycles.
 The scan, first at the RDF's mu_k: coarse, mu_s from mu_k + ``coarse_step`` to ``ratio_max *
 mu_k`` in ``coarse_step``; fine, ``+- fine_half_width`` around the coarse minimum in ``step``.
 mu_s is the midpoint of the best plateau (the cost is piecewise constant in mu_s: whether a
-node breaks free in a given solver step). Rows at the ends of the RDF's mu_k interval (half
-that width, around mu_s scaled with mu_k) are for the interval. When the replay at the RDF's
+node breaks free in a given solver step). Rows across the RDF's mu_k interval, at most
+``interval_spacing`` apart (``+- row_half_width`` around mu_s scaled with mu_k, extended while
+a row's minimum is on its edge), are for the interval: the best mu_s jumps with mu_k (on the
+example well, noise-free, 0.278 at mu_k 0.166, 0.316 at 0.167, 0.266 at 0.172 for the true 0.30
+at 0.17), so the interval's ends alone do not bound it. When the replay at the RDF's
 mu_k fails the residual check below, the mu_k that reproduces the start-up is sought within
 the RDF's interval, since the replay is sharp in mu_k (case 1 at 10 dB: a mu_k 2% low sends
 the best mu_s to another valley, 34% high): coarse scans at the interval's ends, fine rows
@@ -105,6 +108,13 @@ class ReplayConfig:
     fine_half_width, step : float
         The fine grid, ``+- fine_half_width`` around the coarse minimum in ``step`` [-]; the
         other mu_k rows use half that width.
+    interval_spacing, row_half_width : float
+        For the interval, fine rows across the RDF's mu_k interval at most
+        ``interval_spacing`` apart (relative to mu_k), each ``+- row_half_width`` around mu_s
+        scaled with mu_k [-].
+    max_extensions : int
+        A fine row whose minimum lies on its edge is extended by its half-width on that side,
+        at most this many times.
     mu_k_spacing : float
         The fine scan's mu_k rows cover the RDF's interval at most this far apart, relative to
         mu_k [-] (at least its ends and mu_k itself).
@@ -136,6 +146,9 @@ class ReplayConfig:
     fine_half_width: float = 0.02
     step: float = 0.001
     mu_k_spacing: float = 0.01
+    interval_spacing: float = 0.0025
+    row_half_width: float = 0.006
+    max_extensions: int = 10
     systematic: float = 0.01
     plateau: float = 0.02
     gate_hz: float = 1.0
@@ -150,6 +163,11 @@ class ReplayConfig:
         if not (self.coarse_step > 0.0 and self.ratio_max > 1.0):
             raise ValueError(f"need coarse_step = {self.coarse_step} > 0 and ratio_max = "
                              f"{self.ratio_max} > 1")
+        if not (self.max_extensions >= 0 and 0.0 < self.interval_spacing < 1.0
+                and self.step <= self.row_half_width):
+            raise ValueError(f"need max_extensions = {self.max_extensions} >= 0, 0 < "
+                             f"interval_spacing = {self.interval_spacing} < 1 and step <= "
+                             f"row_half_width = {self.row_half_width}")
         if not 0.0 <= self.systematic < 1.0:
             raise ValueError(f"systematic = {self.systematic} must be in [0, 1)")
         if not 0.0 < self.mu_k_spacing < 1.0:
@@ -314,13 +332,33 @@ def replay_fit(record: Record, mu_k: float, mu_k_interval: tuple[float, float],
             raise EstimationError(f"mu_k = {k:.4g} leaves fewer than 3 coarse trial values")
         coarse[k] = (grid, scan(grid, k))
 
-    def fine_rows(ks: Any, k_0: float, m_0: float) -> float:
-        """Fine rows at ``ks`` around m_0 scaled from k_0; returns the best row's mu_k."""
+    def fine_row(k: float, centre: float, half: float) -> tuple[np.ndarray, np.ndarray]:
+        """A fine row around ``centre``, extended while its minimum is on an edge (mu_s moves
+        with mu_k, not always in proportion)."""
+        g = _grid(centre, half, cfg.step, k)
+        c = scan(g, k)
+        width = max(1, int(round(half / cfg.step)))
+        for _ in range(cfg.max_extensions):
+            i = int(np.argmin(c))
+            if 0 < i < g.size - 1:
+                break
+            if i == 0:
+                more = g[0] - cfg.step * np.arange(width, 0, -1)
+                more = more[more > k]
+                if more.size == 0:
+                    break
+                g, c = np.r_[more, g], np.r_[scan(more, k), c]
+            else:
+                more = g[-1] + cfg.step * np.arange(1, width + 1)
+                g, c = np.r_[g, more], np.r_[c, scan(more, k)]
+        return g, c
+
+    def fine_rows(ks: Any, k_0: float, m_0: float, half: float) -> float:
+        """Fine rows at ``ks`` around m_0 scaled from k_0 (``fine_half_width`` on k_0's row,
+        ``half`` on the others); returns the best row's mu_k."""
         for k in ks:
             if k not in rows:
-                half = cfg.fine_half_width if k == k_0 else 0.5 * cfg.fine_half_width
-                g = _grid(m_0 * k / k_0, half, cfg.step, k)
-                rows[k] = (g, scan(g, k))
+                rows[k] = fine_row(k, m_0 * k / k_0, cfg.fine_half_width if k == k_0 else half)
         return min(rows, key=lambda k: float(np.min(rows[k][1])))
 
     def residual(mu_s: float, k: float) -> dict[str, float]:
@@ -337,7 +375,7 @@ def replay_fit(record: Record, mu_k: float, mu_k_interval: tuple[float, float],
         k_best = float(mu_k)
         coarse_scan(k_best)
         m_0 = float(coarse[k_best][0][int(np.argmin(coarse[k_best][1]))])
-        fine_rows([k_best], k_best, m_0)
+        fine_rows([k_best], k_best, m_0, cfg.fine_half_width)
         mu_s = best_plateau(rows[k_best][0], rows[k_best][1], cfg.plateau)
         ratio = residual(mu_s, k_best)
         if not passes(ratio) and hi_k > lo_k:
@@ -350,11 +388,16 @@ def replay_fit(record: Record, mu_k: float, mu_k_interval: tuple[float, float],
             ks = sorted({float(k) for k in np.linspace(lo_k, hi_k, m)} - {k_best})
             if k_0 != k_best:  # its first row sat in the valley of the RDF's mu_k
                 del rows[k_best]
-            k_best = fine_rows([k_0, *ks, float(mu_k)], k_0, m_0)
+            k_best = fine_rows([k_0, *ks, float(mu_k)], k_0, m_0, 0.5 * cfg.fine_half_width)
             mu_s = best_plateau(rows[k_best][0], rows[k_best][1], cfg.plateau)
             ratio = residual(mu_s, k_best)
-        else:  # the interval's ends, for the interval
-            fine_rows([lo_k, hi_k], k_best, mu_s)
+        else:
+            # rows across the interval, for the interval: the best mu_s jumps with mu_k (on
+            # the example well noise-free, 0.278 at mu_k 0.166, 0.316 at 0.167, 0.266 at
+            # 0.172 for the true 0.30 at 0.17), so the ends alone do not bound it
+            m = max(3, math.ceil((hi_k - lo_k) / (cfg.interval_spacing * mu_k)) + 1)
+            fine_rows([float(k) for k in np.linspace(lo_k, hi_k, m)], k_best, mu_s,
+                      cfg.row_half_width)
     except (FmuError, EstimationError) as exc:
         return ReplayFit(None, None, f"the replay failed: {exc}", runtime=time.perf_counter() - t0)
     fit = ReplayFit(None, None, "", ratio, rows, coarse, channels, time.perf_counter() - t0,
