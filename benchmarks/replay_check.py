@@ -5,6 +5,7 @@ record then says, at 10 dB (seed 0) and noise-free.
     .venv/bin/python benchmarks/replay_check.py
     .venv/bin/python benchmarks/replay_check.py --modes    # under each top-drive control mode
     .venv/bin/python benchmarks/replay_check.py --sensors  # sensor and grid errors (case 1)
+    .venv/bin/python benchmarks/replay_check.py --other-well  # the example well, 20 seeds
 
 Prints per record the RDF's mu_k error, the replay's mu_s error (its value when the residual
 check refused it: ``held back``), the slow-residual ratios per channel, whether the check
@@ -95,11 +96,47 @@ def sensors() -> None:
                   f"{covers} | {max(fit.residual_ratio.values()):.2f} |", flush=True)
 
 
+def other_well(seeds: int = 20) -> None:
+    """The replay on the example well (examples/example_well.toml: S-shaped, soft string,
+    2300 m), 120 s from rest at 10 dB, seeds 0..seeds-1, at two friction pairs: its mu_s error
+    and its interval's coverage, beside the RDF's mu_k coverage."""
+    from harness.well_file import read_well_file
+
+    root = Path(__file__).resolve().parent.parent
+    well = read_well_file(root / "examples" / "example_well.toml").start_values()
+    print("| mu_s / mu_k | replay mu_s mean | std | worst | replay coverage | RDF mu_k coverage |"
+          " refused | replay time [s] |")
+    print("|---|---|---|---|---|---|---|---|")
+    for mu_s, mu_k in ((0.30, 0.17), (0.40, 0.25)):
+        clean = harness.simulate({**well, "mu_s": mu_s, "mu_k": mu_k}, 120.0)
+        errs, covered, rdf_covered, refused, times = [], 0, 0, 0, []
+        for seed in range(seeds):
+            rec = harness.add_noise(clean, 10.0, seed)
+            rdf = rdf_estimate(rec)
+            lo, hi = rdf.intervals["mu_k"]
+            rdf_covered += lo <= mu_k <= hi
+            fit = replay_fit(rec, rdf.mu_k, rdf.intervals["mu_k"])
+            times.append(fit.runtime)
+            if fit.mu_s is None:
+                refused += 1
+                continue
+            errs.append(fit.mu_s / mu_s - 1.0)
+            covered += fit.interval[0] <= mu_s <= fit.interval[1]
+        e = np.array(errs)
+        print(f"| {mu_s} / {mu_k} | {e.mean():+.2%} | {e.std(ddof=1):.2%} | "
+              f"{np.abs(e).max():.2%} | {covered}/{e.size} | {rdf_covered}/{seeds} | {refused} | "
+              f"{np.median(times):.2f} |", flush=True)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--modes", action="store_true", help="the replay under each control mode")
     ap.add_argument("--sensors", action="store_true", help="sensor and grid errors (case 1)")
+    ap.add_argument("--other-well", action="store_true", help="the example well, 20 seeds")
     args = ap.parse_args()
+    if args.other_well:
+        other_well()
+        return 0
     if args.modes:
         modes()
         return 0
