@@ -188,7 +188,8 @@ class ReplayFit:
     Attributes
     ----------
     mu_s : float or None
-        The best plateau's midpoint at the RDF's mu_k [-]; None when refused.
+        The best plateau's midpoint on the row ``mu_k`` (the RDF's mu_k unless its replay
+        failed the residual check) [-]; None when refused.
     interval : (float, float) or None
         90% interval [-] (module docstring).
     reason : str
@@ -391,7 +392,7 @@ def replay_fit(record: Record, mu_k: float, mu_k_interval: tuple[float, float],
             k_best = fine_rows([k_0, *ks, float(mu_k)], k_0, m_0, 0.5 * cfg.fine_half_width)
             mu_s = best_plateau(rows[k_best][0], rows[k_best][1], cfg.plateau)
             ratio = residual(mu_s, k_best)
-        else:
+        elif passes(ratio):
             # rows across the interval, for the interval: the best mu_s jumps with mu_k (on
             # the example well noise-free, 0.278 at mu_k 0.166, 0.316 at 0.167, 0.266 at
             # 0.172 for the true 0.30 at 0.17), so the ends alone do not bound it
@@ -449,14 +450,14 @@ def replay_candidate(record: Record, mu_k: float, mu_k_interval: tuple[float, fl
     """The replay as a mu_s candidate (decisive when it reproduces the record) and a summary of
     its fit for the diagnostics."""
     fit = replay_fit(record, mu_k, mu_k_interval, cfg)
-    summary: Mapping[str, Any] = {"residual_ratio": fit.residual_ratio, "channels": fit.channels,
+    summary: dict[str, Any] = {"residual_ratio": fit.residual_ratio, "channels": fit.channels,
                                   "runtime": fit.runtime, "held_back": fit.held_back,
                                   "mu_k_row": fit.mu_k}
     if fit.mu_s is None:
-        return Candidate(REPLAY_SOURCE, None, None, fit.reason, fit.runtime), dict(summary)
+        return Candidate(REPLAY_SOURCE, None, None, fit.reason, fit.runtime), summary
     assert fit.interval is not None
     return (Candidate(REPLAY_SOURCE, fit.mu_s, fit.interval, "", fit.runtime, decisive=True),
-            dict(summary))
+            summary)
 
 
 __all__ = ["REPLAY_SOURCE", "ReplayConfig", "ReplayFit", "replay_candidate", "replay_fit",
