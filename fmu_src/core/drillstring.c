@@ -366,15 +366,15 @@ void ds_string_free(DsString *s, const DsAllocator *al)
 
 /* ---------------------------------------------------------------- stepping */
 
-/* Damping, then the Coulomb inclusion: outside the band the kinetic force; inside, the force
- * that stops the node this step, clipped to the static bound. Neither reverses the speed. */
+/* The Coulomb inclusion on a damped speed w: outside the band the kinetic force; inside, the
+ * force that stops the node this step, clipped to the static bound. It never reverses the
+ * speed. */
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
-static inline double apply_source(double w, double fric, double mu_s, double mu_k,
-                                  double omega_c, double damp)
+static inline double apply_friction(double w, double fric, double mu_s, double mu_k,
+                                    double omega_c)
 {
-    w *= damp;
     double aw = fabs(w);
     double mu = aw > omega_c ? mu_k : mu_s;
     double lim = mu * fric;
@@ -382,60 +382,37 @@ static inline double apply_source(double w, double fric, double mu_s, double mu_
     return w - copysign(dec, w);
 }
 
-/* A node's speed after damping, into the step statistics. */
+/* Damping, then the Coulomb inclusion. */
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
-static inline void tally(double w_free, double damp, DsStepStats *st)
+static inline double apply_source(double w, double fric, double mu_s, double mu_k,
+                                  double omega_c, double damp)
 {
-    const double wd = w_free * damp;
-    const double aw = fabs(wd);
-    st->min_abs_omega = aw < st->min_abs_omega ? aw : st->min_abs_omega;
-    st->min_omega = wd < st->min_omega ? wd : st->min_omega;
+    return apply_friction(w * damp, fric, mu_s, mu_k, omega_c);
 }
 
-/* tally over n interior nodes, node j's invariants at a[j] and b[j]: four running minima of
- * each kind (a minimum of finite numbers does not depend on the order but for the sign of a
- * zero minimum, drillstring.h), so the loop carries no dependency from node to node and
- * vectorises; the same code on every path. */
+/* The step's tests of one node's speed wd after damping, before friction
+ * (ds_string_step_flags): the same expressions as apply_friction's, so the compiler computes
+ * them once; a NaN passes neither test. */
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
-static inline void tally_nodes(const double *restrict a, const double *restrict b, int n,
-                               double damp, DsStepStats *acc)
+static inline void flag_node(double wd, double omega_c, int which, long *in_band, long *below)
 {
-    double ma[4] = {acc->min_abs_omega, INFINITY, INFINITY, INFINITY};
-    double ms[4] = {acc->min_omega, INFINITY, INFINITY, INFINITY};
-    int k = 0;
-    for (; k + 4 <= n; k += 4) {
-        for (int j = 0; j < 4; j++) {
-            const double wd = 0.5 * (a[k + j] + b[k + j]) * damp;
-            const double aw = fabs(wd);
-            ma[j] = aw < ma[j] ? aw : ma[j];
-            ms[j] = wd < ms[j] ? wd : ms[j];
-        }
-    }
-    for (; k < n; k++) {
-        const double wd = 0.5 * (a[k] + b[k]) * damp;
-        const double aw = fabs(wd);
-        ma[0] = aw < ma[0] ? aw : ma[0];
-        ms[0] = wd < ms[0] ? wd : ms[0];
-    }
-    for (int j = 1; j < 4; j++) {
-        ma[0] = ma[j] < ma[0] ? ma[j] : ma[0];
-        ms[0] = ms[j] < ms[0] ? ms[j] : ms[0];
-    }
-    acc->min_abs_omega = ma[0];
-    acc->min_omega = ms[0];
+    /* as conditional assignments, which GCC vectorises on SSE2 too (an |= of the comparison
+     * it vectorises on AVX2 only) */
+    if (which & DS_STEP_IN_BAND) *in_band = fabs(wd) <= omega_c ? 1 : *in_band;
+    if (which & DS_STEP_BELOW) *below = wd <= omega_c ? 1 : *below;
 }
 
-/* Inlined into its two callers so that with_stats is a constant and the plant's loop carries
- * no statistics and vectorises. */
+/* Inlined into each caller so that which is a constant: the plant's loop (which = 0) carries
+ * no test. Returns the flags of the nodes updated (ds_string_step_flags). */
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
-static inline void step_impl(DsString *s, double omega_top, const DsInjection *inj,
-                             DsStepStats *st, const int with_stats)
+static inline int step_impl(DsString *s, double omega_top, const DsInjection *inj,
+                            const int which)
 {
     static const DsInjection none = {0.0, 0.0, 0.0, 0.0};
     if (!inj) inj = &none;
@@ -449,32 +426,33 @@ static inline void step_impl(DsString *s, double omega_top, const DsInjection *i
     const double *restrict F = s->fric[par];
     const double *restrict Ao = s->a[par ^ 1];
     const double *restrict Bo = s->b[par ^ 1];
-    /* the statistics accumulate in a local (registers), not through st, which the compiler
-     * must assume may alias the node arrays: a store and reload per node otherwise */
-    DsStepStats acc = {INFINITY, INFINITY};
+    /* damp*0.5 is exact, so (alpha + beta)*half_damp is 0.5*(alpha + beta)*damp to the bit
+     * (but for a subnormal alpha + beta): one product less per node */
+    const double half_damp = 0.5 * damp;
+    /* the nodes' tests: any node sets a flag, a reduction without order, so the loop still
+     * vectorises (a minimum of doubles would not, without -ffast-math); in locals
+     * (registers), not through a pointer the compiler must assume may alias the node arrays */
+    long in_band = 0, below = 0;
 
     /* interior nodes 1..N-1 of this parity (interfaces are overwritten below) */
 #define DS_NODE_UPDATE(AS, BS)                                                               \
     do {                                                                                     \
         const double as = (AS), bs = (BS);                                                   \
-        const double w0 = 0.5 * (as + bs);                                                   \
-        const double w = apply_source(w0, F[k], mu_s, mu_k, wc, damp);                       \
+        const double wd = (as + bs) * half_damp;                                             \
+        flag_node(wd, wc, which, &in_band, &below);                                          \
+        const double w = apply_friction(wd, F[k], mu_s, mu_k, wc);                           \
         const double d = 0.5 * (as - bs);                                                    \
         A[k] = w + d + ia;                                                                   \
         B[k] = w - d + ib;                                                                   \
     } while (0)
-    /* the statistics in a second pass over the same nodes (their minima), so that the update
-     * loop has no reduction and vectorises with statistics too */
     if (par == 0) {
         /* i = 2k reads alpha of 2k-1 = Ao[k-1] and beta of 2k+1 = Bo[k] */
         const int k1 = (N - 1) / 2;
         for (int k = 1; k <= k1; k++) DS_NODE_UPDATE(Ao[k - 1], Bo[k]);
-        if (with_stats) tally_nodes(Ao, Bo + 1, k1, damp, &acc);
     } else {
         /* i = 2k+1 reads alpha of 2k = Ao[k] and beta of 2k+2 = Bo[k+1] */
         const int k1 = (N - 2) / 2;
         for (int k = 0; k <= k1; k++) DS_NODE_UPDATE(Ao[k], Bo[k + 1]);
-        if (with_stats) tally_nodes(Ao, Bo + 1, k1 + 1, damp, &acc);
     }
 #undef DS_NODE_UPDATE
 
@@ -488,7 +466,7 @@ static inline void step_impl(DsString *s, double omega_top, const DsInjection *i
         double zs = f->ZL + f->ZR;
         double w = (f->ZL * aL + f->ZR * bR) / zs;
         double tau = f->ZL * f->ZR * (aL - bR) / zs;
-        if (with_stats) tally(w, damp, &acc);
+        flag_node(w * damp, wc, which, &in_band, &below);
         w = apply_source(w, F[i >> 1], mu_s, mu_k, wc, damp);
         s->iface_omega[m] = w;
         A[i >> 1] = w + tau / f->ZR + ia;                   /* alpha below */
@@ -498,14 +476,14 @@ static inline void step_impl(DsString *s, double omega_top, const DsInjection *i
     /* bit, off bottom: tau(t,L) = 0 so beta = alpha */
     if ((N & 1) == par) {
         double w0 = Ao[(N - 1) >> 1];
-        if (with_stats) tally(w0, damp, &acc);
+        flag_node(w0 * damp, wc, which, &in_band, &below);
         double w = apply_source(w0, F[N >> 1], mu_s, mu_k, wc, damp);
         A[N >> 1] = B[N >> 1] = w + ia;
     }
 
     /* top: the node moves with the top drive; alpha(t,0) = 2*omega_td - beta(t,0) */
     if (par == 0) {
-        if (with_stats) tally(omega_top, damp, &acc);
+        flag_node(omega_top * damp, wc, which, &in_band, &below);
         double w = apply_source(omega_top, F[0], mu_s, mu_k, wc, damp);
         double beta0 = Bo[0] + (w - omega_top) + ib;
         double alpha0 = 2.0 * omega_top - beta0 + inj->top_alpha;
@@ -514,37 +492,34 @@ static inline void step_impl(DsString *s, double omega_top, const DsInjection *i
         s->beta_top = beta0;
         s->tau_top = 0.5 * s->Z_top * (alpha0 - beta0);
     }
-    if (with_stats) *st = acc;
     s->step = n;
+    return (in_band ? DS_STEP_IN_BAND : 0) | (below ? DS_STEP_BELOW : 0);
 }
 
 /* The compiled variants (drillstring.h, DsSimdPath): the same step_impl inlined into a
- * function for each target. */
-static void step_baseline(DsString *s, double omega_top, const DsInjection *inj)
-{
-    step_impl(s, omega_top, inj, NULL, 0);
-}
+ * function for each target and each set of flags asked for. */
+#define DS_STEP_VARIANTS(ATTR, SUFFIX)                                                          \
+    ATTR static void step_##SUFFIX(DsString *s, double omega_top, const DsInjection *inj)      \
+    {                                                                                          \
+        (void)step_impl(s, omega_top, inj, 0);                                                 \
+    }                                                                                          \
+    ATTR static int step_flags_##SUFFIX(DsString *s, double omega_top, const DsInjection *inj, \
+                                        int which)                                             \
+    {                                                                                          \
+        switch (which) {                                                                       \
+        case DS_STEP_IN_BAND: return step_impl(s, omega_top, inj, DS_STEP_IN_BAND);            \
+        case DS_STEP_BELOW: return step_impl(s, omega_top, inj, DS_STEP_BELOW);                \
+        case DS_STEP_IN_BAND | DS_STEP_BELOW:                                                  \
+            return step_impl(s, omega_top, inj, DS_STEP_IN_BAND | DS_STEP_BELOW);              \
+        default: return step_impl(s, omega_top, inj, 0);                                       \
+        }                                                                                      \
+    }
 
-static void step_stats_baseline(DsString *s, double omega_top, const DsInjection *inj,
-                                DsStepStats *stats)
-{
-    step_impl(s, omega_top, inj, stats, 1);
-}
-
+DS_STEP_VARIANTS(, baseline)
 #if DS_HAVE_AVX2
-__attribute__((target("avx2"))) static void step_avx2(DsString *s, double omega_top,
-                                                      const DsInjection *inj)
-{
-    step_impl(s, omega_top, inj, NULL, 0);
-}
-
-__attribute__((target("avx2"))) static void step_stats_avx2(DsString *s, double omega_top,
-                                                            const DsInjection *inj,
-                                                            DsStepStats *stats)
-{
-    step_impl(s, omega_top, inj, stats, 1);
-}
+DS_STEP_VARIANTS(__attribute__((target("avx2"))), avx2)
 #endif
+#undef DS_STEP_VARIANTS
 
 void ds_string_step(DsString *s, double omega_top, const DsInjection *inj)
 {
@@ -557,16 +532,12 @@ void ds_string_step(DsString *s, double omega_top, const DsInjection *inj)
     step_baseline(s, omega_top, inj);
 }
 
-void ds_string_step_stats(DsString *s, double omega_top, const DsInjection *inj,
-                          DsStepStats *stats)
+int ds_string_step_flags(DsString *s, double omega_top, const DsInjection *inj, int which)
 {
 #if DS_HAVE_AVX2
-    if (s->simd == DS_SIMD_AVX2) {
-        step_stats_avx2(s, omega_top, inj, stats);
-        return;
-    }
+    if (s->simd == DS_SIMD_AVX2) return step_flags_avx2(s, omega_top, inj, which);
 #endif
-    step_stats_baseline(s, omega_top, inj, stats);
+    return step_flags_baseline(s, omega_top, inj, which);
 }
 
 double ds_string_coulomb_scale(const DsString *s) { return s->coulomb_scale; }

@@ -100,19 +100,19 @@ int ds_string_set_simd(DsString *s, DsSimdPath path);
 /* "baseline" or "avx2". */
 const char *ds_simd_name(DsSimdPath path);
 
-/* Where the string's speeds were in one step, for an adaptive observer and the switching
- * control mode: the smallest |omega| and the signed minimum of omega among the nodes updated
- * (after damping, before friction: the branch the friction law took; kinetic everywhere when
- * min_omega exceeds omega_c). Minima of finite numbers: they do not depend on the order of the
- * nodes (but for which zero of a signed zero minimum is kept, which no comparison sees). */
-typedef struct DsStepStats {
-    double min_abs_omega;
-    double min_omega;
-} DsStepStats;
+/* What a step can report of the speeds of the nodes it updated, after damping and before
+ * friction (the speed the friction law compares with omega_c). A step updates one parity of
+ * the nodes, so two consecutive steps cover the whole string. */
+enum {
+    DS_STEP_IN_BAND = 1, /* some node had |omega| <= omega_c: the law's static branch (the
+                            adaptive observer's switch) */
+    DS_STEP_BELOW = 2    /* some node had omega <= omega_c, signed: not every node turning
+                            forward above the band (the switching control mode) */
+};
 
-/* ds_string_step that also fills *stats (a little slower). */
-void ds_string_step_stats(DsString *s, double omega_top, const DsInjection *inj,
-                          DsStepStats *stats);
+/* ds_string_step that also tests the flags in which (an OR of the above) and returns those
+ * that hold; a test not asked for costs nothing and is not reported. */
+int ds_string_step_flags(DsString *s, double omega_top, const DsInjection *inj, int which);
 
 /* Total Coulomb torque of the string per unit friction factor: sum of r_o*F_N*dx [N*m]. */
 double ds_string_coulomb_scale(const DsString *s);

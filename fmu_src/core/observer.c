@@ -74,7 +74,7 @@ static void copy_reset(DsObsCopy *c)
 {
     c->omega_hat = c->tau_hat = 0.0;
     c->e = c->e_filt = c->nu_filt = 0.0;
-    c->min_abs_prev = c->min_abs = 0.0;
+    c->band_prev = c->band = 1; /* from rest: the whole string in the band */
     c->cost = 0.0;
 }
 
@@ -231,10 +231,9 @@ static void copy_step(const DsObserver *o, DsObsCopy *c, double tau_m, double om
     const DsInjection inj = {-dt * g->p_alpha * e, -dt * g->p_beta * e, top, -g->P1 * e};
     const long n_new = ds_string_steps_taken(c->s) + 1;
     if (track_band) {
-        DsStepStats st;
-        ds_string_step_stats(c->s, c->omega_hat, &inj, &st);
-        c->min_abs = st.min_abs_omega < c->min_abs_prev ? st.min_abs_omega : c->min_abs_prev;
-        c->min_abs_prev = st.min_abs_omega;
+        const int band_now = ds_string_step_flags(c->s, c->omega_hat, &inj, DS_STEP_IN_BAND) != 0;
+        c->band = band_now || c->band_prev;
+        c->band_prev = band_now;
     } else {
         /* the twins only need their fit: the plant's vectorised step, same arithmetic */
         ds_string_step(c->s, c->omega_hat, &inj);
@@ -266,8 +265,8 @@ void ds_observer_step(DsObserver *o, double tau_m_meas, double omega_td_meas)
         }
     }
     const double t = (double)o->steps * dt;
-    /* min_abs covers the nodes of the last two steps, i.e. the whole string */
-    if (o->ob.min_abs <= o->omega_c) o->t_band = t;
+    /* band covers the nodes of the last two steps, i.e. the whole string */
+    if (o->ob.band) o->t_band = t;
     o->gate = t - o->t_band <= g->gate_delay ? 2 : 1;
 
     if (o->gate == 1) {
@@ -305,18 +304,25 @@ size_t ds_observer_state_size(const DsObserver *o)
            copy_bytes(&o->tw_mid) + OBS_SCALARS * sizeof(double);
 }
 
+/* The band flags are stored as the smallest |omega| they stand for (0 in the band, infinity
+ * outside), so that a state saved when they were minima loads the same: in the band when at most
+ * omega_c. */
+static double band_as_min(int band) { return band ? 0.0 : INFINITY; }
+
 static unsigned char *save_copy(const DsObsCopy *c, unsigned char *p)
 {
     if (!c->s) return p;
     ds_string_state_save(c->s, p);
     p += ds_string_state_size(c->s);
-    const double v[COPY_SCALARS] = {c->omega_hat, c->tau_hat, c->e,       c->e_filt,
-                                    c->nu_filt,   c->min_abs_prev, c->min_abs, c->cost};
+    const double v[COPY_SCALARS] = {c->omega_hat, c->tau_hat,
+                                    c->e,         c->e_filt,
+                                    c->nu_filt,   band_as_min(c->band_prev),
+                                    band_as_min(c->band), c->cost};
     memcpy(p, v, sizeof v);
     return p + sizeof v;
 }
 
-static const unsigned char *load_copy(DsObsCopy *c, const unsigned char *p)
+static const unsigned char *load_copy(DsObsCopy *c, double omega_c, const unsigned char *p)
 {
     if (!c->s) return p;
     ds_string_state_load(c->s, p);
@@ -328,8 +334,8 @@ static const unsigned char *load_copy(DsObsCopy *c, const unsigned char *p)
     c->e = v[2];
     c->e_filt = v[3];
     c->nu_filt = v[4];
-    c->min_abs_prev = v[5];
-    c->min_abs = v[6];
+    c->band_prev = v[5] <= omega_c;
+    c->band = v[6] <= omega_c;
     c->cost = v[7];
     return p + sizeof v;
 }
@@ -349,10 +355,10 @@ void ds_observer_state_save(const DsObserver *o, void *buf)
 void ds_observer_state_load(DsObserver *o, const void *buf)
 {
     const unsigned char *p = buf;
-    p = load_copy(&o->ob, p);
-    p = load_copy(&o->tw_hi, p);
-    p = load_copy(&o->tw_lo, p);
-    p = load_copy(&o->tw_mid, p);
+    p = load_copy(&o->ob, o->omega_c, p);
+    p = load_copy(&o->tw_hi, o->omega_c, p);
+    p = load_copy(&o->tw_lo, o->omega_c, p);
+    p = load_copy(&o->tw_mid, o->omega_c, p);
     double v[OBS_SCALARS];
     memcpy(v, p, sizeof v);
     o->steps = (long)v[0];

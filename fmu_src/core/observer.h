@@ -61,8 +61,8 @@ typedef struct DsObsCopy {
     double tau_hat;       /* surface torque without the injection [N*m] */
     double e, e_filt;     /* speed error and its filtered value [rad/s] */
     double nu_filt;       /* filtered torque innovation tau_m - tau_hat [N*m] */
-    double min_abs_prev, min_abs; /* min |omega| over the nodes of the last step / two steps
-                                     (kept for the observer copy only: the twins skip it) */
+    int band_prev, band;  /* a node in the stick band in the last step / the last two steps
+                             (kept for the observer copy only: the twins skip it) */
     double cost;          /* running mean of e_filt^2 [rad^2/s^2] */
     /* constants of this copy's grid: solver step [s], filter coefficients 1 - exp(-dt/tau) */
     double dt, c_nu, c_e, c_cost;

@@ -234,12 +234,11 @@ void ds_rig_step(DsRig *rig, double omega_sp, double tau_m_in)
         ds_string_step(rig->string, rig->td.omega, NULL);
         return;
     }
-    DsStepStats st;
-    ds_string_step_stats(rig->string, rig->td.omega, NULL, &st);
+    const int below = ds_string_step_flags(rig->string, rig->td.omega, NULL, DS_STEP_BELOW);
     /* a step updates one parity of the nodes: all are in the kinetic branch of the friction
      * law (the speed it compares with omega_c, before the Coulomb force) when two steps in a
      * row are; a single step with a node in the band ends stage 2 */
-    const int kinetic = st.min_omega > ds_string_omega_c(rig->string);
+    const int kinetic = !below;
     if (rig->stage == 1 && kinetic && rig->kinetic_prev) {
         rig->stage = 2;
         rig->switches++;

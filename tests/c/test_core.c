@@ -647,8 +647,8 @@ static void test_control_modes(void)
 /* ------------------------------------------------------------------ f. SIMD paths */
 
 /* The same string stepped on each compiled variant of the step loop (drillstring.h,
- * DsSimdPath) through stick-slip, with an observer's injection and the step statistics on
- * every other step: every statistic and the whole state equal bit for bit. */
+ * DsSimdPath) through stick-slip, with an observer's injection and the step's flags on every
+ * other step (each set of them in turn): every flag and the whole state equal bit for bit. */
 static void test_simd_paths(void)
 {
     printf("\n== f. step loop variants: baseline against %s\n", ds_simd_name(ds_simd_best()));
@@ -663,7 +663,7 @@ static void test_simd_paths(void)
     if (ds_simd_best() == DS_SIMD_BASELINE)
         check(ds_string_set_simd(s[1], DS_SIMD_AVX2) == -1, "AVX2 is refused on this CPU");
     const double dt = ds_string_dt(s[0]);
-    int stats_equal = 1;
+    int flags_equal = 1, implied = 1, seen[4] = {0, 0, 0, 0};
     long n_steps = (long)(60.0 / dt);
     for (long n = 0; n < n_steps; n++) {
         const double t = (double)n * dt;
@@ -671,14 +671,25 @@ static void test_simd_paths(void)
         const double omega_top = 2.0 * PI * (t < 5.0 ? t / 5.0 : 1.0);
         const DsInjection inj = {1e-4 * sin(t), -2e-4 * cos(t), 1e-3 * sin(3.0 * t), 5e-4};
         if (n & 1) {
-            DsStepStats st[2];
-            for (int k = 0; k < 2; k++) ds_string_step_stats(s[k], omega_top, &inj, &st[k]);
-            stats_equal &= memcmp(&st[0], &st[1], sizeof st[0]) == 0;
+            const int which = (int)((n >> 1) % 3) + 1; /* in band, below, both */
+            int fl[2];
+            for (int k = 0; k < 2; k++) fl[k] = ds_string_step_flags(s[k], omega_top, &inj, which);
+            flags_equal &= fl[0] == fl[1] && (fl[0] & ~which) == 0;
+            /* |omega| <= omega_c implies omega <= omega_c */
+            implied &= !(fl[0] & DS_STEP_IN_BAND) || which != (DS_STEP_IN_BAND | DS_STEP_BELOW) ||
+                       (fl[0] & DS_STEP_BELOW);
+            if (which == (DS_STEP_IN_BAND | DS_STEP_BELOW)) seen[fl[0]] = 1;
         } else {
             for (int k = 0; k < 2; k++) ds_string_step(s[k], omega_top, &inj);
         }
     }
-    check(stats_equal, "step statistics equal bit for bit over %ld steps", n_steps);
+    check(flags_equal, "step flags equal over %ld steps, none reported that was not asked for",
+          n_steps);
+    check(implied, "a step in the band is a step below omega_c");
+    /* stick-slip turns forward (neither flag), sticks (both) and slips forward through the
+     * band (in band and below) */
+    check(seen[0] && seen[DS_STEP_IN_BAND | DS_STEP_BELOW],
+          "the run saw steps with no node at or below omega_c and steps with one in the band");
     const size_t nb = ds_string_state_size(s[0]);
     unsigned char *buf[2] = {malloc(nb), malloc(nb)};
     if (!buf[0] || !buf[1]) {
