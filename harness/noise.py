@@ -13,7 +13,10 @@ what the estimators see, not into what the PI controller sees (the plant runs no
 Band-limited (coloured) noise, for studies of what the estimators do when the noise is not
 white (a sensor's bandwidth, data filtered before it is logged): ``bandwidth`` [Hz] passes the
 same white draw through a zero-phase 4th-order Butterworth low-pass at that cut-off and scales
-it to the same sigma (so the SNR is the same; only the spectrum differs).
+it to the same sigma (so the SNR is the same; only the spectrum differs). The draw is longer
+than the record by :func:`band_margin` samples at each end, filtered, and cut to the record:
+a zero-phase filter's output near the ends of what it filters is not stationary (it is pinned
+to the end samples, about 3 sigma at 5 Hz and 100 Hz), and a record starts at rest.
 
 Seeds: the noise of channel c with seed s is drawn from ``numpy.random.default_rng`` seeded
 with ``SeedSequence([s, key(c)])``, where key(c) is a fixed hash of the channel's name. The noise
@@ -78,7 +81,11 @@ def white_noise(seed: int, channel: str, n: int, sigma: float) -> np.ndarray:
 
 def band_limited(z: np.ndarray, bandwidth: float, sample_rate: float) -> np.ndarray:
     """``z`` through a zero-phase 4th-order Butterworth low-pass at ``bandwidth`` [Hz], scaled
-    back to the standard deviation ``z`` had."""
+    back to the standard deviation ``z`` had.
+
+    The first and last :func:`band_margin` samples of the result are not stationary (the
+    filter's ends); :func:`band_limited_noise` draws them beyond the record and drops them.
+    """
     from scipy.signal import butter, sosfiltfilt
 
     if not 0.0 < bandwidth < sample_rate / 2:
@@ -86,6 +93,25 @@ def band_limited(z: np.ndarray, bandwidth: float, sample_rate: float) -> np.ndar
                          f"(half the sample rate)")
     y = sosfiltfilt(butter(4, bandwidth, fs=sample_rate, output="sos"), z)
     return y * (float(np.std(z)) / float(np.std(y)))
+
+
+def band_margin(bandwidth: float, sample_rate: float) -> int:
+    """Samples at each end of :func:`band_limited` output that are not yet stationary.
+
+    The filter's slowest pole pair (damping 0.38) decays as exp(-0.38 * 2*pi*bandwidth * t), so
+    after 10/bandwidth [s] its memory of the end is below exp(-23).
+    """
+    return int(math.ceil(10.0 * sample_rate / bandwidth))
+
+
+def band_limited_noise(seed: int, channel: str, n: int, sigma: float, bandwidth: float,
+                       sample_rate: float) -> np.ndarray:
+    """``n`` samples of stationary band-limited noise of standard deviation about ``sigma``
+    for one channel and seed: a white draw :func:`band_margin` samples longer at each end,
+    through :func:`band_limited`, cut to the middle ``n``."""
+    m = band_margin(bandwidth, sample_rate)
+    return band_limited(white_noise(seed, channel, n + 2 * m, sigma), bandwidth,
+                        sample_rate)[m:m + n]
 
 
 def resolve_snr(
@@ -160,9 +186,11 @@ def add_noise(
             continue
         sigma = noise_sigma(x, level)
         sigmas[c] = sigma
-        z = white_noise(seed, c, x.shape[0], sigma)
-        if bandwidth is not None:
-            z = band_limited(z, float(bandwidth), float(record.sample_rate))
+        if bandwidth is None:
+            z = white_noise(seed, c, x.shape[0], sigma)
+        else:
+            z = band_limited_noise(seed, c, x.shape[0], sigma, float(bandwidth),
+                                   float(record.sample_rate))
         changes[c] = x + z
     changes["noise"] = {
         "model": "white Gaussian" if bandwidth is None else

@@ -121,3 +121,31 @@ def test_sigma_scales_with_the_signal_and_the_snr(snr, scale):
     x = scale * np.sin(np.linspace(0.0, 20.0, 500))  # power scale**2 * ~0.5
     assert noise_sigma(x, snr) == pytest.approx(
         math.sqrt(np.mean(x**2)) * 10 ** (-snr / 20), rel=1e-12)
+
+
+def test_band_limited_noise_is_stationary_at_the_record_s_ends():
+    """A stationary process has the same spread at every sample: over 400 seeds the first and
+    last samples spread as the middle one does (a zero-phase filter run on the record alone
+    pins its ends to the end samples of the white draw, about 3 sigma at 5 Hz and 100 Hz)."""
+    from harness.noise import band_limited_noise
+
+    draws = np.array([band_limited_noise(s, "omega_td", 600, 1.0, 5.0, 100.0)
+                      for s in range(400)])
+    mid = float(np.std(draws[:, 300]))
+    assert mid == pytest.approx(1.0, rel=0.15)
+    for k in (0, 1, 10, -1):
+        assert float(np.std(draws[:, k])) == pytest.approx(mid, rel=0.2), k
+
+
+def test_band_limited_noise_on_a_record_starts_as_small_as_it_goes_on(reference):
+    """Through add_noise: the noise at t = 0 of 50 seeds stays within 4 sigma (it was a
+    3-sigma spread there, so about 9 in 50 beyond); what it does elsewhere is unchanged: the
+    same sigma and SNR as white noise."""
+    sig = []
+    for seed in range(50):
+        noisy = harness.add_noise(reference, 10.0, seed, channels=["omega_td"], bandwidth=5.0)
+        sigma = noisy.noise["sigma"]["omega_td"]
+        z = noisy.omega_td - reference.omega_td
+        sig.append(abs(z[0]) / sigma)
+        assert float(np.std(z)) == pytest.approx(sigma, rel=0.1)
+    assert max(sig) < 4.0, max(sig)

@@ -155,16 +155,27 @@ def test_rdf_omega_c_on_60_rpm_stick_slip_is_not_identified(name):
 def test_rdf_band_limited_noise_at_10_db():
     """White noise low-passed at 5 Hz, 10 dB: the second differences of lag 1 read about 100
     N.m for 4.2 kN.m (the old refusal 'never rotates freely'); the noise estimate now finds it
-    band-limited at its sigma, and the estimate is within the method's accuracy with an
-    interval that holds the truth (wider than for white noise: the noise averages less)."""
+    band-limited at its sigma. The noise averages less than white noise does, so one record's
+    mu_k spreads by about 3% (20 seeds: std 3.1%, against 1% for white noise) and what holds
+    each number is its interval, 10-19% wide here: over seeds 0-9 the 90% interval holds the
+    truth in at least 8 (fewer has a probability under 7% for a calibrated interval), every
+    estimate lies within one interval width of the truth, and the mean shows no bias beyond
+    three standard errors."""
     rec = simulate_with_truth(CASE1, 120.0)[0]
-    noisy = harness.add_noise(rec, 10.0, 0, bandwidth=5.0)
-    est = rdf_estimate(noisy)
-    noise = est.diagnostics["noise"]["tau0"]
-    assert not noise.white and noise.bandwidth == pytest.approx(5.0, rel=0.5)
-    assert noise.sigma == pytest.approx(noisy.noise["sigma"]["tau_surface"], rel=0.2)
-    lo, hi = est.intervals["mu_k"]
-    assert lo <= 0.187 <= hi and abs(est.mu_k - 0.187) < 0.02 * 0.187
+    errors, covered = [], 0
+    for seed in range(10):
+        noisy = harness.add_noise(rec, 10.0, seed, bandwidth=5.0)
+        est = rdf_estimate(noisy)
+        noise = est.diagnostics["noise"]["tau0"]
+        assert not noise.white and noise.bandwidth == pytest.approx(5.0, rel=0.5), seed
+        assert noise.sigma == pytest.approx(noisy.noise["sigma"]["tau_surface"], rel=0.2), seed
+        lo, hi = est.intervals["mu_k"]
+        covered += lo <= 0.187 <= hi
+        assert abs(est.mu_k - 0.187) < hi - lo, (seed, est.mu_k, lo, hi)
+        errors.append(est.mu_k / 0.187 - 1.0)
+    err = np.array(errors)
+    assert covered >= 8, covered
+    assert abs(err.mean()) < 3.0 * err.std(ddof=1) / np.sqrt(err.size), err
 
 
 def test_rdf_noise_below_what_second_differences_see_is_named():

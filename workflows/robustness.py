@@ -174,9 +174,11 @@ MISMATCHES: tuple[Mismatch, ...] = (
              advice="At 10 Hz a wave crosses the BHA in less than a sample; the RDF's mu_k "
                     "still moves by under 1%, the observer's mu_s by 1.5%."),
     Mismatch("coloured noise", "the 10 dB noise band-limited to 5 Hz", bandwidth=5.0,
-             advice="The noise estimate sees it (estimators/noise_level.py): the RDF's and the "
-                    "observer's estimates do not move; the network's mu_s moves by +2.7% "
-                    "(its spectral features change); noise band-limited below 3 Hz is not "
+             advice="The noise estimate sees it (estimators/noise_level.py) and the intervals "
+                    "widen: the RDF's mu_k spreads by about 3% a record (1% with white "
+                    "noise; its 90% interval, 10-19% wide, held the truth in 19 of 20 "
+                    "seeds: benchmarks/coloured_noise.py), its mean moves by -1.7% +- 1.1%; "
+                    "the network's mu_s by -1.5%; noise band-limited below 3 Hz is not "
                     "seen."),
     Mismatch("finer plant grid", "the plant on 4000 cells (the estimators' model on the "
              "default 1000)", {"nCells": 4000}, {"nCells": 1000},

@@ -1,0 +1,58 @@
+"""What band-limited (coloured) noise does to the RDF's mu_k, record by record.
+
+Case 1 (Well B at 2500 m, mu_s 0.34, mu_k 0.187, 60 rpm), 120 s from rest at 100 Hz, 10 dB
+noise on every channel low-passed at ``--bandwidth`` Hz (``harness.add_noise(...,
+bandwidth=B)``), noise seeds 0..N-1. Prints each record's mu_k, its 90% interval and the
+interval's width, then the mean error, the spread and how many intervals held the truth;
+``--bandwidth 0`` gives white noise for comparison.
+
+    .venv/bin/python benchmarks/coloured_noise.py                  # 5 Hz, 20 seeds
+    .venv/bin/python benchmarks/coloured_noise.py --bandwidth 0    # white noise
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+import harness  # noqa: E402
+from estimators.rdf import estimate as rdf_estimate  # noqa: E402
+from workflows.cases import CASES  # noqa: E402
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--bandwidth", type=float, default=5.0, help="noise cut-off [Hz]; 0: white")
+    p.add_argument("--seeds", type=int, default=20)
+    p.add_argument("--snr", type=float, default=10.0, help="SNR [dB] (10)")
+    args = p.parse_args()
+    case = CASES["1"]
+    truth = float(case.start_values["mu_k"])
+    rec = harness.simulate(dict(case.start_values), 120.0)
+    bandwidth = args.bandwidth if args.bandwidth > 0 else None
+    label = "white" if bandwidth is None else f"band-limited to {bandwidth:g} Hz"
+    print(f"case 1, 120 s, {args.snr:g} dB {label}; RDF mu_k (truth {truth:g})")
+    errors, covered = [], 0
+    for seed in range(args.seeds):
+        est = rdf_estimate(harness.add_noise(rec, args.snr, seed, bandwidth=bandwidth))
+        lo, hi = est.intervals["mu_k"]
+        covered += lo <= truth <= hi
+        errors.append(est.mu_k / truth - 1.0)
+        print(f"  seed {seed:2d}: {est.mu_k:.4f} ({100 * errors[-1]:+.2f}%), 90% interval "
+              f"[{lo:.4f}, {hi:.4f}] ({100 * (hi - lo) / truth:.1f}% wide)"
+              f"{'' if lo <= truth <= hi else '  misses'}")
+    err = np.array(errors)
+    print(f"mean {100 * err.mean():+.2f}% +- {100 * err.std(ddof=1) / np.sqrt(err.size):.2f}% "
+          f"(standard error), spread (std) {100 * err.std(ddof=1):.2f}%, worst "
+          f"{100 * err[np.argmax(np.abs(err))]:+.2f}%; intervals held the truth in {covered} of "
+          f"{err.size}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
