@@ -8,6 +8,12 @@ interval's width, then the mean error, the spread and how many intervals held th
 
     .venv/bin/python benchmarks/coloured_noise.py                  # 5 Hz, 20 seeds
     .venv/bin/python benchmarks/coloured_noise.py --bandwidth 0    # white noise
+    .venv/bin/python benchmarks/coloured_noise.py --balance        # the torque-balance check
+
+``--balance`` prints instead the ratio of the torque-balance check (estimators/noise_check.py)
+on Well B cases 1 and 2 and the example well (examples/example_well.toml, mu_s 0.30, mu_k
+0.17), 120 s, noise-free and with white or band-limited noise, seeds 0-2, with J_TD as the
+record says and 20% off: the range over the seeds, against the limit.
 """
 
 from __future__ import annotations
@@ -25,12 +31,46 @@ from estimators.rdf import estimate as rdf_estimate  # noqa: E402
 from workflows.cases import CASES  # noqa: E402
 
 
+def balance_table(seeds: int = 3) -> None:
+    """The torque-balance ratios (module docstring, ``--balance``)."""
+    from harness.well_file import read_well_file
+    from estimators.noise_check import RATIO_LIMIT, torque_balance
+
+    root = Path(__file__).resolve().parent.parent
+    well = read_well_file(root / "examples" / "example_well.toml").start_values()
+    records = {"Well B case 1": harness.simulate(dict(CASES["1"].start_values), 120.0),
+               "Well B case 2": harness.simulate(dict(CASES["2"].start_values), 120.0),
+               "example well": harness.simulate({**well, "mu_s": 0.30, "mu_k": 0.17}, 120.0)}
+    noises = (("noise-free", None, None), ("10 dB white", 10.0, None), ("30 dB white", 30.0, None),
+              ("10 dB, 5 Hz", 10.0, 5.0), ("10 dB, 3 Hz", 10.0, 3.0), ("10 dB, 2 Hz", 10.0, 2.0),
+              ("10 dB, 1 Hz", 10.0, 1.0), ("30 dB, 1 Hz", 30.0, 1.0))
+    print(f"torque-balance ratio (limit {RATIO_LIMIT:g}), min-max over seeds 0-{seeds - 1}; "
+          "J_TD as told / 0.8x / 1.2x")
+    print("| record | noise | J_TD as told | 0.8 J_TD | 1.2 J_TD |")
+    print("|---|---|---|---|---|")
+    for name, rec in records.items():
+        J = float(rec.parameter("J_TD"))
+        for label, snr, bw in noises:
+            noisy = [rec] if snr is None else [harness.add_noise(rec, snr, s, bandwidth=bw)
+                                              for s in range(seeds)]
+            cells = []
+            for scale in (1.0, 0.8, 1.2):
+                r = [torque_balance(x.tau_m, x.tau_surface, x.omega_td, scale * J, 100.0).ratio
+                     for x in noisy]
+                cells.append(f"{min(r):.3g}-{max(r):.3g}")
+            print(f"| {name} | {label} | " + " | ".join(cells) + " |", flush=True)
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--bandwidth", type=float, default=5.0, help="noise cut-off [Hz]; 0: white")
     p.add_argument("--seeds", type=int, default=20)
     p.add_argument("--snr", type=float, default=10.0, help="SNR [dB] (10)")
+    p.add_argument("--balance", action="store_true", help="the torque-balance check's ratios")
     args = p.parse_args()
+    if args.balance:
+        balance_table()
+        return 0
     case = CASES["1"]
     truth = float(case.start_values["mu_k"])
     rec = harness.simulate(dict(case.start_values), 120.0)

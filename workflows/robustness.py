@@ -179,7 +179,8 @@ MISMATCHES: tuple[Mismatch, ...] = (
                     "noise; its 90% interval, 10-19% wide, held the truth in 19 of 20 "
                     "seeds: benchmarks/coloured_noise.py), its mean moves by -1.7% +- 1.1%; "
                     "the network's mu_s by -1.5%; noise band-limited below 3 Hz is not "
-                    "seen."),
+                    "seen by it, and the RDF refuses such a record by its torque balance "
+                    "(estimators/noise_check.py)."),
     Mismatch("finer plant grid", "the plant on 4000 cells (the estimators' model on the "
              "default 1000)", {"nCells": 4000}, {"nCells": 1000},
              advice="Nothing: this is the model error of the default grid, within 0.13% "

@@ -1,0 +1,133 @@
+"""Is a record's noise what its channels' noise estimates say? The top drive's torque balance.
+
+Each channel's noise estimate (:mod:`estimators.noise_level`) comes from that channel alone, and
+noise band-limited below about 3 Hz (``RESOLVED_BANDWIDTH``: a sensor's bandwidth, or data
+low-passed before it was logged) looks to it like the string's own dynamics: its sigma is then
+the lag-1 figure, a few percent of the truth, and an estimator that trusts it returns a number
+with an interval far too narrow (the RDF on case 1 at 10 dB with the noise band-limited to 1 Hz:
+-23% with an interval that misses; docs/rdf.md, "Limits").
+
+Three channels together see it. The top drive's inertia links them, J_TD*omega_td' = tau_m -
+tau_surface, so the residual
+
+    r = tau_m - tau_surface - J_TD*omega_td' - c
+
+holds only their noise and the model's discretisation error (the offset c, the mean, so that a
+zero drift between the two torque sensors does not count as noise). J_TD is the record's: it
+cannot be fitted here, the speed's noise would take it (errors in the regressor: at 10 dB the
+fit returns a few percent of it). Below ``GATE_HZ`` the channels' noise models predict
+r's power: each torque's sigma^2 times its noise's share of that band, and the speed's through
+the derivative. Their ratio, measured over predicted (or over ``RESOLUTION`` times the slow
+motor torque's standard deviation, squared, when that is larger: how well sampled channels
+can balance at all; noise-free case 1 keeps 0.4% of it under PI, 9% under the switching
+control mode, whose controller moves tau_m within a sample), is near 1 when the noise
+estimates are right. Measured on Well B cases 1 and 2 and the example well, 120 s, 3 seeds
+each (``benchmarks/coloured_noise.py --balance``): 0.92-1.08 at 10 dB with white noise and
+with noise band-limited to 5 or 3 Hz (which the estimates resolve), 0.27-1.08 at 30 dB white
+(the floor dominates), 340-2000 at 10 dB with noise band-limited to 2 or 1 Hz (which they do
+not) and 8-47 at 30 dB and 1 Hz, with J_TD as told or 20% off either way; a clean record
+stays under the floor (at most 0.06). ``RATIO_LIMIT`` lies between the two. Where a channel's
+own dynamics read as noise to its estimate (tau_m under softTorque, whose feedback puts the
+string's high frequencies into it), the prediction is large and the check sees nothing: it
+can miss, it does not refuse falsely.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+from .noise_level import NoiseLevel, band_shape, noise_level
+
+#: The slow band [Hz] in which the balance is compared with the noise.
+GATE_HZ = 1.0
+#: A clean record's balance may keep this share of the slow motor torque's std [-].
+RESOLUTION = 0.1
+#: Above this ratio the noise estimates do not explain the balance.
+RATIO_LIMIT = 3.0
+#: Seconds dropped at each end (the zero-phase filter's edges).
+EDGE_S = 2.0
+
+
+@dataclass(frozen=True)
+class BalanceCheck:
+    """The torque balance of one record against its noise model.
+
+    Attributes
+    ----------
+    ratio : float
+        Measured slow power of the balance over what explains it (module docstring) [-].
+    measured, predicted, floor : float
+        The balance's mean square below ``GATE_HZ``, what the noise models predict there, and
+        the clean-record floor [N^2*m^2].
+    """
+
+    ratio: float
+    measured: float
+    predicted: float
+    floor: float
+
+    @property
+    def consistent(self) -> bool:
+        return self.ratio <= RATIO_LIMIT
+
+
+def _band_share(level: NoiseLevel, gate: np.ndarray, shape_gain: np.ndarray,
+                freqs: np.ndarray, fs: float) -> float:
+    """The noise's power through ``gate`` (and ``shape_gain``) over its total power."""
+    shape = band_shape(freqs, level.bandwidth, fs)
+    return float(np.mean(gate * shape_gain * shape) / np.mean(shape))
+
+
+def torque_balance(tau_m: np.ndarray, tau_surface: np.ndarray, omega_td: np.ndarray,
+                   J_TD: float, fs: float,
+                   levels: Mapping[str, NoiseLevel] | None = None) -> BalanceCheck | None:
+    """The balance check of a record's three channels (module docstring); None when the record
+    is too short for it (under ``4 * EDGE_S`` + 10 s) or a channel has a non-finite sample
+    (the estimator that reads it says so).
+
+    Parameters
+    ----------
+    tau_m, tau_surface : array
+        Motor and surface torque [N*m].
+    omega_td : array
+        Top-drive speed [rad/s].
+    J_TD : float
+        Top-drive inertia [kg*m^2].
+    fs : float
+        Sample rate [Hz].
+    levels : mapping, optional
+        The channels' noise estimates by name; estimated here when absent.
+    """
+    from scipy.signal import butter, sosfiltfilt
+
+    channels = {"tau_m": np.asarray(tau_m, float), "tau_surface": np.asarray(tau_surface, float),
+                "omega_td": np.asarray(omega_td, float)}
+    if not all(np.isfinite(x).all() for x in channels.values()):
+        return None
+    n = channels["tau_m"].size
+    edge = int(round(EDGE_S * fs))
+    if n < 4 * edge + int(10.0 * fs):
+        return None
+    lv = {c: (levels or {}).get(c) or noise_level(x, fs) for c, x in channels.items()}
+    sos = butter(4, GATE_HZ, fs=fs, output="sos")
+
+    def slow(x: np.ndarray) -> np.ndarray:
+        return sosfiltfilt(sos, x)[edge:-edge]
+
+    residual = slow(channels["tau_m"] - channels["tau_surface"]
+                    - J_TD * np.gradient(channels["omega_td"], 1.0 / fs))
+    residual = residual - float(np.mean(residual))
+    freqs = (np.arange(8192) + 0.5) * (fs / 2) / 8192
+    gate = band_shape(freqs, GATE_HZ, fs)
+    derivative = (fs * np.sin(2 * np.pi * freqs / fs)) ** 2  # np.gradient's power gain
+    predicted = (lv["tau_m"].sigma ** 2 * _band_share(lv["tau_m"], gate, 1.0, freqs, fs)
+                 + lv["tau_surface"].sigma ** 2 * _band_share(lv["tau_surface"], gate, 1.0,
+                                                              freqs, fs)
+                 + J_TD ** 2 * lv["omega_td"].sigma ** 2
+                 * _band_share(lv["omega_td"], gate, derivative, freqs, fs))
+    floor = (RESOLUTION * float(np.std(slow(channels["tau_m"])))) ** 2
+    measured = float(np.mean(residual ** 2))
+    return BalanceCheck(measured / max(predicted, floor, 1e-300), measured, predicted, floor)
