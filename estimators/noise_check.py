@@ -39,7 +39,10 @@ from typing import Mapping
 
 import numpy as np
 
-from .noise_level import NoiseLevel, band_shape, noise_level
+from harness.record import Record
+
+from .base import EstimationError
+from .noise_level import RESOLVED_BANDWIDTH, NoiseLevel, band_shape, noise_level
 
 #: The slow band [Hz] in which the balance is compared with the noise.
 GATE_HZ = 1.0
@@ -85,8 +88,9 @@ def torque_balance(tau_m: np.ndarray, tau_surface: np.ndarray, omega_td: np.ndar
                    J_TD: float, fs: float,
                    levels: Mapping[str, NoiseLevel] | None = None) -> BalanceCheck | None:
     """The balance check of a record's three channels (module docstring); None when the record
-    is too short for it (under ``4 * EDGE_S`` + 10 s) or a channel has a non-finite sample
-    (the estimator that reads it says so).
+    is too short for it (under ``4 * EDGE_S`` + 10 s), sampled below ``4 * GATE_HZ`` (its band
+    would reach the Nyquist frequency) or a channel has a non-finite sample (the estimator that
+    reads it says so).
 
     Parameters
     ----------
@@ -109,7 +113,7 @@ def torque_balance(tau_m: np.ndarray, tau_surface: np.ndarray, omega_td: np.ndar
         return None
     n = channels["tau_m"].size
     edge = int(round(EDGE_S * fs))
-    if n < 4 * edge + int(10.0 * fs):
+    if n < 4 * edge + int(10.0 * fs) or fs < 4.0 * GATE_HZ:
         return None
     lv = {c: (levels or {}).get(c) or noise_level(x, fs) for c, x in channels.items()}
     sos = butter(4, GATE_HZ, fs=fs, output="sos")
@@ -131,3 +135,51 @@ def torque_balance(tau_m: np.ndarray, tau_surface: np.ndarray, omega_td: np.ndar
     floor = (RESOLUTION * float(np.std(slow(channels["tau_m"])))) ** 2
     measured = float(np.mean(residual ** 2))
     return BalanceCheck(measured / max(predicted, floor, 1e-300), measured, predicted, floor)
+
+
+def check_noise_model(record: Record, method: str,
+                      levels: Mapping[str, NoiseLevel] | None = None) -> BalanceCheck | None:
+    """Refuse a record whose channels' noise estimates do not explain its torque balance.
+
+    Parameters
+    ----------
+    record : Record
+        Needs tau_m, tau_surface, omega_td and the parameter J_TD for the check; without any
+        of them (or too short, or with a non-finite sample) the check does not run.
+    method : str
+        Who asks, for the message (e.g. "the RDF").
+    levels : mapping, optional
+        Noise estimates the caller already has, by channel.
+
+    Returns
+    -------
+    BalanceCheck or None
+        The check, or None when it did not run.
+
+    Raises
+    ------
+    EstimationError
+        When the ratio exceeds ``RATIO_LIMIT``, naming the likely causes.
+    """
+    if record.tau_surface is None:
+        return None
+    try:
+        J_TD = float(record.parameter("J_TD"))
+    except KeyError:
+        return None
+    check = torque_balance(record.tau_m, record.tau_surface, record.omega_td, J_TD,
+                           float(record.sample_rate), levels)
+    if check is not None and not check.consistent:
+        raise EstimationError(
+            f"the noise the channels show does not explain the top drive's torque balance, so "
+            f"{method} cannot use the record: tau_m - tau_surface - J_TD*d(omega_td)/dt keeps "
+            f"{check.ratio:.3g} times the power below {GATE_HZ:g} Hz that their noise estimates "
+            f"and the model's resolution explain (at most {RATIO_LIMIT:g}). Either the noise is "
+            f"band-limited below about {RESOLVED_BANDWIDTH:.1g} Hz (a sensor's bandwidth or "
+            "data filtered before logging), which second differences cannot see, so filters, "
+            "weights and intervals made for the noise they show would be wrong; or the balance "
+            "does not hold for this record (measured to pass: the torques on scales 10% apart, "
+            "J_TD 20% off, the torques 200 ms behind the speed, 5 Hz logging). Check the "
+            "sensors' bandwidth and calibration (docs/rdf.md, \"Noise the second differences "
+            "cannot see\")")
+    return check

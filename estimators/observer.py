@@ -51,6 +51,7 @@ from harness.record import Record
 from .base import EstimationError, FrictionEstimate
 from .calibration import IntervalCalibration, shipped
 from .checks import Requirements, check_parameters, check_record
+from .noise_check import check_noise_model
 from .observer_startup import StartupConfig, StartupFit, startup_fit
 from .regime import torque_oscillation
 from .sensor import TorqueZero, torque_zero
@@ -372,6 +373,8 @@ def estimate(record: Record, config: ObserverConfig | None = None) -> FrictionEs
     """
     cfg = config or ObserverConfig()
     check_record(record, replace(REQUIREMENTS, min_duration=cfg.min_duration))
+    # its start-up stage's SNR and its calibrated intervals assume the noise the channels show
+    check_noise_model(record, "the observer")
     t0 = _time.perf_counter()
     runner = observer_fmu(cfg)
     start = start_values(record, cfg, runner)

@@ -29,6 +29,7 @@ import numpy as np
 from ..base import EstimationError, FrictionEstimate
 from ..calibration import IntervalCalibration
 from ..checks import Requirements, check_record
+from ..noise_check import check_noise_model
 from ..regime import torque_oscillation
 from ..sensor import torque_zero
 from .domain import model_domain
@@ -114,6 +115,8 @@ def checked_features(record: Any, net: TrainedNetwork,
         As :func:`estimate` says.
     """
     check_record(record, REQUIREMENTS)
+    # trained on white noise: noise its features' estimates cannot see is outside its domain
+    check_noise_model(record, "the ML estimator")
     domain = model_domain(net.info)
     if domain is not None:
         diffs = domain.differences(record.parameter)

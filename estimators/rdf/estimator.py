@@ -59,9 +59,7 @@ import numpy as np
 
 from estimators.base import EstimationError, FrictionEstimate
 from estimators.checks import Requirements, check_record, require_samples, well_of
-from estimators.noise_check import GATE_HZ as BALANCE_GATE_HZ
-from estimators.noise_check import RATIO_LIMIT as BALANCE_RATIO_LIMIT
-from estimators.noise_check import BalanceCheck, torque_balance
+from estimators.noise_check import BalanceCheck, check_noise_model
 from estimators.noise_level import RESOLVED_BANDWIDTH, NoiseLevel, noise_level
 from estimators.sensor import torque_zero
 from harness.record import Record
@@ -262,33 +260,13 @@ def _condition(record: Record, cfg: RdfConfig, grid: MarchGrid, k_t: float) -> C
     return Conditioning(sig, cut, noise_tau, noise_omega, prop)
 
 
-def _check_balance(record: Record, cond: Conditioning, fs: float) -> BalanceCheck | None:
+def _check_balance(record: Record, cond: Conditioning) -> BalanceCheck | None:
     """The noise estimates against the top drive's torque balance (estimators.noise_check),
-    when the record has both torques and J_TD; refuses the record when they do not explain
-    it. None when the check cannot run."""
-    if record.tau_surface is None:
-        return None
-    try:
-        J_TD = float(record.parameter("J_TD"))
-    except KeyError:
-        return None
+    with the RDF's own estimates of the channels it read."""
     levels = {"omega_td": cond.noise_omega}
     if cond.signals.source == "tau_surface":
         levels["tau_surface"] = cond.noise_tau
-    check = torque_balance(record.tau_m, record.tau_surface, record.omega_td,
-                           J_TD, fs, levels)
-    if check is not None and not check.consistent:
-        raise EstimationError(
-            f"the noise the channels show does not explain the top drive's torque balance: "
-            f"tau_m - tau_surface - J_TD*d(omega_td)/dt keeps {check.ratio:.3g} times the power "
-            f"below {BALANCE_GATE_HZ:g} Hz that their noise estimates and the model's resolution "
-            f"explain (at most {BALANCE_RATIO_LIMIT:g}). Either the noise is band-limited below "
-            f"about {RESOLVED_BANDWIDTH:.1g} Hz (a sensor's bandwidth or data filtered before "
-            "logging), which second differences cannot see, so the fit's filters and intervals "
-            "would be wrong; or the two torques disagree (a scale between tau_m and "
-            "tau_surface, or a J_TD off by more than about 20%). Check the sensors' bandwidth "
-            "and calibration")
-    return check
+    return check_noise_model(record, "the RDF", levels)
 
 
 def _fit_upper_bound(cfg: RdfConfig, grid: MarchGrid, cond: Conditioning, fs: float,
@@ -472,7 +450,7 @@ def estimate(record: Record, config: RdfConfig | None = None) -> FrictionEstimat
                     f"and the fit needs {cfg.min_samples} more)")
     k_t = float(record.parameter("k_t")) if cfg.k_t is None else float(cfg.k_t)
     cond = _condition(record, cfg, grid, k_t)
-    balance = _check_balance(record, cond, fs)
+    balance = _check_balance(record, cond)
     fit = _fit_upper_bound(cfg, grid, cond, fs, k_t)
     search, curve, window, cone_s = _search_omega_c(cfg, grid, cond, fit, fs)
     omc = _omega_c_interval(cfg, grid, cond, search, cone_s, fs)
