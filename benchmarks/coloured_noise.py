@@ -9,6 +9,7 @@ interval's width, then the mean error, the spread and how many intervals held th
     .venv/bin/python benchmarks/coloured_noise.py                  # 5 Hz, 20 seeds
     .venv/bin/python benchmarks/coloured_noise.py --bandwidth 0    # white noise
     .venv/bin/python benchmarks/coloured_noise.py --balance        # the torque-balance check
+    .venv/bin/python benchmarks/coloured_noise.py --balance --plot docs/torque_balance.png
 
 ``--balance`` prints instead the ratio of the torque-balance check (estimators/noise_check.py)
 on Well B cases 1 and 2 and the example well (examples/example_well.toml, mu_s 0.30, mu_k
@@ -31,8 +32,9 @@ from estimators.rdf import estimate as rdf_estimate  # noqa: E402
 from workflows.cases import CASES  # noqa: E402
 
 
-def balance_table(seeds: int = 3) -> None:
-    """The torque-balance ratios (module docstring, ``--balance``)."""
+def balance_table(seeds: int = 3, plot: Path | None = None) -> None:
+    """The torque-balance ratios (module docstring, ``--balance``); with ``plot``, a figure of
+    every ratio against the limit."""
     from harness.well_file import read_well_file
     from estimators.noise_check import RATIO_LIMIT, torque_balance
 
@@ -48,6 +50,7 @@ def balance_table(seeds: int = 3) -> None:
           "J_TD as told / 0.8x / 1.2x")
     print("| record | noise | J_TD as told | 0.8 J_TD | 1.2 J_TD |")
     print("|---|---|---|---|---|")
+    points: dict[str, list[tuple[int, float]]] = {name: [] for name in records}
     for name, rec in records.items():
         J = float(rec.parameter("J_TD"))
         for label, snr, bw in noises:
@@ -58,7 +61,31 @@ def balance_table(seeds: int = 3) -> None:
                 r = [torque_balance(x.tau_m, x.tau_surface, x.omega_td, scale * J, 100.0).ratio
                      for x in noisy]
                 cells.append(f"{min(r):.3g}-{max(r):.3g}")
+                points[name] += [(noises.index((label, snr, bw)), v) for v in r]
             print(f"| {name} | {label} | " + " | ".join(cells) + " |", flush=True)
+    if plot is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(8.5, 4.2))
+        for j, (name, pts) in enumerate(points.items()):
+            x = np.array([i for i, _ in pts], float) + 0.18 * (j - 1)
+            ax.scatter(x, [v for _, v in pts], s=14, label=name, alpha=0.8)
+        ax.axhline(RATIO_LIMIT, color="k", ls="--", lw=1)
+        ax.text(len(noises) - 0.5, RATIO_LIMIT * 1.25, f"limit {RATIO_LIMIT:g}: above it the "
+                "record is refused", ha="right", fontsize=8)
+        ax.set_yscale("log")
+        ax.set_xticks(range(len(noises)), [n[0] for n in noises], rotation=25, ha="right",
+                      fontsize=8)
+        ax.set_ylabel("balance power below 1 Hz / explained")
+        ax.set_title("Torque-balance check, 120 s records, seeds 0-2, J_TD as told and 20% off "
+                     "(estimators/noise_check.py)", fontsize=9)
+        ax.legend(fontsize=8, loc="upper left")
+        fig.tight_layout()
+        fig.savefig(plot, dpi=120)
+        print(f"wrote {plot}")
 
 
 def main() -> int:
@@ -67,9 +94,10 @@ def main() -> int:
     p.add_argument("--seeds", type=int, default=20)
     p.add_argument("--snr", type=float, default=10.0, help="SNR [dB] (10)")
     p.add_argument("--balance", action="store_true", help="the torque-balance check's ratios")
+    p.add_argument("--plot", type=Path, default=None, help="with --balance: a PNG of them")
     args = p.parse_args()
     if args.balance:
-        balance_table()
+        balance_table(plot=args.plot)
         return 0
     case = CASES["1"]
     truth = float(case.start_values["mu_k"])
