@@ -63,16 +63,21 @@ def main() -> int:
               f"on {len(ds.table)} rows: {train:.1f} s (CV {model.info['cv_time_s']:.1f} s, final "
               f"fit {model.train_time:.2f} s; chosen {model.architecture.label()})")
 
-    recs = [harness.simulate({"mu_s": 0.34, "mu_k": 0.187}, 120.0, 100.0, snr_db=10.0, seed=s,
-                             tau_surface=False) for s in range(min(args.infer, 5))]
-    estimate(recs[0], model)  # warm-up
-    times = []
-    for i in range(args.infer):
-        t0 = time.perf_counter()
-        estimate(recs[i % len(recs)], model)
-        times.append(time.perf_counter() - t0)
-    print(f"inference: estimate(record) on a 120 s record: median {1e3 * statistics.median(times):.2f} ms, "
-          f"min {1e3 * min(times):.2f} ms over {args.infer} calls")
+    # without a torque sub, and with one: then the noise check (estimators/noise_check.py)
+    # runs on the record too
+    for surface in (False, True):
+        recs = [harness.simulate({"mu_s": 0.34, "mu_k": 0.187}, 120.0, 100.0, snr_db=10.0,
+                                 seed=s, tau_surface=surface) for s in range(min(args.infer, 5))]
+        estimate(recs[0], model)  # warm-up
+        times = []
+        for i in range(args.infer):
+            t0 = time.perf_counter()
+            estimate(recs[i % len(recs)], model)
+            times.append(time.perf_counter() - t0)
+        what = "with tau_surface (the noise check runs)" if surface else "without tau_surface"
+        print(f"inference: estimate(record) on a 120 s record {what}: median "
+              f"{1e3 * statistics.median(times):.2f} ms, min {1e3 * min(times):.2f} ms over "
+              f"{args.infer} calls")
     return 0
 
 

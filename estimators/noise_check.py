@@ -42,7 +42,7 @@ import numpy as np
 from harness.record import Record
 
 from .base import EstimationError
-from .noise_level import RESOLVED_BANDWIDTH, NoiseLevel, band_shape, noise_level
+from .noise_level import RESOLVED_BANDWIDTH, NoiseLevel, band_shape, band_share, noise_level
 
 #: The slow band [Hz] in which the balance is compared with the noise.
 GATE_HZ = 1.0
@@ -52,6 +52,10 @@ RESOLUTION = 0.1
 RATIO_LIMIT = 3.0
 #: Seconds dropped at each end (the zero-phase filter's edges).
 EDGE_S = 2.0
+#: The check reads at most the first this many seconds: the noise is a property of the
+#: sensors, and 120 s give the ratio to +-10% (a 600 s record's check costs 5 times as much,
+#: 5% of an observer estimate, for nothing the limit needs).
+MAX_S = 120.0
 
 
 @dataclass(frozen=True)
@@ -77,17 +81,11 @@ class BalanceCheck:
         return self.ratio <= RATIO_LIMIT
 
 
-def _band_share(level: NoiseLevel, gate: np.ndarray, shape_gain: np.ndarray,
-                freqs: np.ndarray, fs: float) -> float:
-    """The noise's power through ``gate`` (and ``shape_gain``) over its total power."""
-    shape = band_shape(freqs, level.bandwidth, fs)
-    return float(np.mean(gate * shape_gain * shape) / np.mean(shape))
-
-
 def torque_balance(tau_m: np.ndarray, tau_surface: np.ndarray, omega_td: np.ndarray,
                    J_TD: float, fs: float,
                    levels: Mapping[str, NoiseLevel] | None = None) -> BalanceCheck | None:
-    """The balance check of a record's three channels (module docstring); None when the record
+    """The balance check of a record's three channels over their first ``MAX_S`` seconds
+    (module docstring); None when the record
     is too short for it (under ``4 * EDGE_S`` + 10 s), sampled below ``4 * GATE_HZ`` (its band
     would reach the Nyquist frequency) or a channel has a non-finite sample (the estimator that
     reads it says so).
@@ -107,8 +105,10 @@ def torque_balance(tau_m: np.ndarray, tau_surface: np.ndarray, omega_td: np.ndar
     """
     from scipy.signal import butter, sosfiltfilt
 
-    channels = {"tau_m": np.asarray(tau_m, float), "tau_surface": np.asarray(tau_surface, float),
-                "omega_td": np.asarray(omega_td, float)}
+    m = int(round(MAX_S * fs)) + 1
+    channels = {"tau_m": np.asarray(tau_m, float)[:m],
+                "tau_surface": np.asarray(tau_surface, float)[:m],
+                "omega_td": np.asarray(omega_td, float)[:m]}
     if not all(np.isfinite(x).all() for x in channels.values()):
         return None
     n = channels["tau_m"].size
@@ -124,14 +124,18 @@ def torque_balance(tau_m: np.ndarray, tau_surface: np.ndarray, omega_td: np.ndar
     residual = slow(channels["tau_m"] - channels["tau_surface"]
                     - J_TD * np.gradient(channels["omega_td"], 1.0 / fs))
     residual = residual - float(np.mean(residual))
-    freqs = (np.arange(8192) + 0.5) * (fs / 2) / 8192
-    gate = band_shape(freqs, GATE_HZ, fs)
-    derivative = (fs * np.sin(2 * np.pi * freqs / fs)) ** 2  # np.gradient's power gain
-    predicted = (lv["tau_m"].sigma ** 2 * _band_share(lv["tau_m"], gate, 1.0, freqs, fs)
-                 + lv["tau_surface"].sigma ** 2 * _band_share(lv["tau_surface"], gate, 1.0,
-                                                              freqs, fs)
+
+    def gate(f: np.ndarray) -> np.ndarray:
+        return band_shape(f, GATE_HZ, fs)
+
+    def gate_derivative(f: np.ndarray) -> np.ndarray:
+        return gate(f) * (fs * np.sin(2 * np.pi * f / fs)) ** 2  # np.gradient's power gain
+
+    predicted = (lv["tau_m"].sigma ** 2 * band_share(lv["tau_m"].bandwidth, gate, fs)
+                 + lv["tau_surface"].sigma ** 2 * band_share(lv["tau_surface"].bandwidth, gate,
+                                                             fs)
                  + J_TD ** 2 * lv["omega_td"].sigma ** 2
-                 * _band_share(lv["omega_td"], gate, derivative, freqs, fs))
+                 * band_share(lv["omega_td"].bandwidth, gate_derivative, fs))
     floor = (RESOLUTION * float(np.std(slow(channels["tau_m"])))) ** 2
     measured = float(np.mean(residual ** 2))
     return BalanceCheck(measured / max(predicted, floor, 1e-300), measured, predicted, floor)

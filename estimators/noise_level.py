@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -82,6 +83,15 @@ def band_shape(freqs: np.ndarray, bandwidth: float | None, fs: float) -> np.ndar
     ratio = np.tan(np.pi * np.minimum(f, fs / 2 * (1 - 1e-12)) / fs) / np.tan(
         np.pi * min(bandwidth, 0.499 * fs) / fs)
     return (1.0 / (1.0 + ratio ** (2 * BAND_ORDER))) ** 2
+
+
+def band_share(bandwidth: float | None, gain: Callable[[np.ndarray], np.ndarray | float],
+               fs: float, n: int = 4096) -> float:
+    """The share of a noise's power (the model :func:`band_shape` at ``bandwidth``) that a
+    power gain ``gain(freqs)`` passes, on ``n`` frequencies up to Nyquist."""
+    f = (np.arange(n) + 0.5) * (fs / 2) / n
+    shape = band_shape(f, bandwidth, fs)
+    return float(np.mean(gain(f) * shape) / np.mean(shape))
 
 
 def _lag_ratio(k: np.ndarray, bandwidth: float | None, fs: float) -> np.ndarray:

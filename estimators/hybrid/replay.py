@@ -72,7 +72,7 @@ from harness.record import Record
 
 from ..base import EstimationError
 from ..checks import Requirements, check_record
-from ..noise_level import NoiseLevel, band_shape, noise_level
+from ..noise_level import NoiseLevel, band_shape, band_share, noise_level
 from ..observer_startup import best_plateau
 from .combine import Candidate
 
@@ -276,9 +276,7 @@ def slow_residual_ratio(residual: np.ndarray, measured: np.ndarray, level: Noise
     edge = int(fs)
     slow_res = sosfiltfilt(sos, residual)[edge:-edge]
     slow_meas = sosfiltfilt(sos, measured)[edge:-edge]
-    f = (np.arange(4096) + 0.5) * (fs / 2) / 4096
-    shape = band_shape(f, level.bandwidth, fs)
-    share = float(np.mean(band_shape(f, cfg.gate_hz, fs) * shape) / np.mean(shape))
+    share = band_share(level.bandwidth, lambda f: band_shape(f, cfg.gate_hz, fs), fs)
     explained = max(level.sigma**2 * share, (cfg.resolution * float(np.std(slow_meas))) ** 2,
                     1e-300)
     return float(np.mean(slow_res**2)) / explained
@@ -451,8 +449,8 @@ def replay_candidate(record: Record, mu_k: float, mu_k_interval: tuple[float, fl
     its fit for the diagnostics."""
     fit = replay_fit(record, mu_k, mu_k_interval, cfg)
     summary: dict[str, Any] = {"residual_ratio": fit.residual_ratio, "channels": fit.channels,
-                                  "runtime": fit.runtime, "held_back": fit.held_back,
-                                  "mu_k_row": fit.mu_k}
+                               "runtime": fit.runtime, "held_back": fit.held_back,
+                               "mu_k_row": fit.mu_k}
     if fit.mu_s is None:
         return Candidate(REPLAY_SOURCE, None, None, fit.reason, fit.runtime), summary
     assert fit.interval is not None
