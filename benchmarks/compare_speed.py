@@ -24,6 +24,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from harness.cluster import ComputeOptions  # noqa: E402
 from workflows.cases import CASES, N_RUNS  # noqa: E402
 from workflows.compare import CompareConfig, run_compare  # noqa: E402
 from workflows.report import summary_table  # noqa: E402
@@ -63,7 +64,8 @@ def main() -> int:
           flush=True)
     command = "benchmarks/compare_speed.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     t0 = time.perf_counter()
-    res = run_compare(cfg, out, workers=args.workers, progress=True, command=command, say=print)
+    res = run_compare(cfg, out, compute=ComputeOptions(workers=args.workers), command=command,
+                      say=print)
     wall = time.perf_counter() - t0
     doc = res.doc
     print()

@@ -23,6 +23,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from harness.cluster import ComputeOptions  # noqa: E402
 from workflows.coverage import SETS, coverage_table, run_study  # noqa: E402
 
 
@@ -38,8 +39,9 @@ def main() -> int:
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args()
     t0 = time.perf_counter()
-    cells = run_study(args.out, calibrate=args.calibrate, workers=args.workers,
-                      scheduler=args.scheduler, progress=not args.no_progress, sets=args.set,
+    compute = ComputeOptions(workers=args.workers, scheduler=args.scheduler,
+                             progress=not args.no_progress)
+    cells = run_study(args.out, calibrate=args.calibrate, compute=compute, sets=args.set,
                       command=shlex.join(["python", *sys.argv]))
     print(coverage_table(cells))
     print(f"\n{time.perf_counter() - t0:.0f} s; {Path(args.out) / 'coverage.json'}")

@@ -30,6 +30,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import harness  # noqa: E402
+from harness.cluster import ComputeOptions  # noqa: E402
 from workflows.ml_datasets import PAPER_DATASETS, generate  # noqa: E402
 from estimators.ml.estimator import estimate  # noqa: E402
 from estimators.ml.training import DEFAULT_CANDIDATES, train_model  # noqa: E402
@@ -48,7 +49,7 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(args.out) if args.out else Path(tmp) / "ds"
         t0 = time.perf_counter()
-        ds = generate(spec, out, workers=args.workers, progress=False)
+        ds = generate(spec, out, compute=ComputeOptions(workers=args.workers, progress=False))
         gen = time.perf_counter() - t0
         summ = json.loads((out / "summary.json").read_text())
         print(f"dataset: {args.runs} runs (120 s at 100 Hz) on {args.workers} workers: {gen:.1f} s "

@@ -21,7 +21,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from harness.cluster import ComputeOptions  # noqa: E402
 from workflows.robustness import BY_NAME, advice, run_study, table  # noqa: E402
+
 
 
 def main() -> int:
@@ -34,8 +36,9 @@ def main() -> int:
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args()
     t0 = time.perf_counter()
-    res = run_study(args.out, range(args.seeds), workers=args.workers, scheduler=args.scheduler,
-                    names=args.only, progress=not args.no_progress)
+    compute = ComputeOptions(workers=args.workers, scheduler=args.scheduler,
+                             progress=not args.no_progress)
+    res = run_study(args.out, range(args.seeds), compute=compute, names=args.only)
     print(table(res))
     print("\nWhat to do about each:\n")
     print(advice())

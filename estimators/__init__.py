@@ -1,31 +1,25 @@
-"""Friction-factor estimators; each offers ``estimate(record) -> FrictionEstimate``."""
+"""Friction-factor estimators; each offers ``estimate(record, config=None) -> FrictionEstimate``.
+
+The list of methods, and what each takes and returns, is :mod:`estimators.methods`.
+"""
 
 from __future__ import annotations
 
 from typing import Callable
 
 from .base import EstimationError, FrictionEstimate
+from .methods import METHODS, NAMES, Method, method
 
-__all__ = ["ESTIMATORS", "EstimationError", "FrictionEstimate", "get_estimator"]
+__all__ = ["ESTIMATORS", "EstimationError", "FrictionEstimate", "METHODS", "Method",
+           "get_estimator", "method"]
 
-#: The methods :func:`get_estimator` knows: the paper's three, their combination (paper VI-D)
-#: and the industry baseline.
-ESTIMATORS = ("observer", "rdf", "ml", "hybrid", "baseline")
+#: The methods' names (:data:`estimators.methods.METHODS`): the paper's three, their
+#: combination (paper VI-D) and the industry baseline.
+ESTIMATORS = NAMES
 
 
-def get_estimator(method: str) -> Callable[..., FrictionEstimate]:
-    """The ``estimate`` function of ``method`` (one of :data:`ESTIMATORS`), imported
-    on first use (the methods pull in the FMU runner, CasADi or torch)."""
-    if method == "observer":
-        from .observer import estimate
-    elif method == "rdf":
-        from .rdf import estimate
-    elif method == "ml":
-        from .ml.estimator import estimate
-    elif method == "hybrid":
-        from .hybrid import estimate
-    elif method == "baseline":
-        from .baseline import estimate
-    else:
-        raise ValueError(f"unknown method {method!r}: {', '.join(ESTIMATORS)}")
-    return estimate
+def get_estimator(name: str) -> Callable[..., FrictionEstimate]:
+    """The ``estimate`` function of the method ``name`` (one of :data:`ESTIMATORS`), imported
+    on first use (the methods pull in the FMU runner, CasADi or torch). For a method's config,
+    records and the rest: :func:`estimators.methods.method`."""
+    return method(name).estimate

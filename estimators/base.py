@@ -94,3 +94,77 @@ class FrictionEstimate:
                 "omega_c": self.omega_c, "runtime": self.runtime,
                 "intervals": {k: [lo, hi] for k, (lo, hi) in self.intervals.items()},
                 "reasons": dict(self.reasons), "level": self.level}
+
+
+@dataclass
+class EstimateDocument:
+    """One estimator on one record as a run document keeps it (JSON both ways): the estimate's
+    scalar part and its kept diagnostics, or the refusal.
+
+    Attributes
+    ----------
+    ok : bool
+        The method gave an estimate (numbers or None with reasons); False: it refused the
+        record (``error``, ``error_type``).
+    wall : float
+        Wall time of the call [s].
+    mu_s, mu_k, omega_c : float or None
+        As in :class:`FrictionEstimate`.
+    intervals : dict
+        ``name -> (low, high)``.
+    reasons : dict
+        ``name -> why`` for every parameter not identified.
+    runtime : float
+        The estimator's own timing [s].
+    diagnostics : dict
+        The diagnostics the method's descriptor keeps (JSON-able).
+    error, error_type : str or None
+        Why the record was refused, and the exception's class name.
+    """
+
+    ok: bool
+    wall: float = 0.0
+    mu_s: float | None = None
+    mu_k: float | None = None
+    omega_c: float | None = None
+    intervals: dict[str, tuple[float, float]] = field(default_factory=dict)
+    reasons: dict[str, str] = field(default_factory=dict)
+    runtime: float = 0.0
+    diagnostics: dict[str, Any] = field(default_factory=dict)
+    error: str | None = None
+    error_type: str | None = None
+
+    @classmethod
+    def of(cls, est: FrictionEstimate, wall: float,
+           diagnostics: dict[str, Any]) -> "EstimateDocument":
+        return cls(True, wall, est.mu_s, est.mu_k, est.omega_c, dict(est.intervals),
+                   dict(est.reasons), est.runtime, diagnostics)
+
+    @classmethod
+    def refused(cls, exc: BaseException, wall: float) -> "EstimateDocument":
+        return cls(False, wall, error=str(exc), error_type=type(exc).__name__)
+
+    def value(self, name: str) -> float | None:
+        """The estimate of a parameter (None: not returned)."""
+        return getattr(self, name)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form (the keys of the run documents ``runs/<id>.json``)."""
+        if not self.ok:
+            return {"ok": False, "error": self.error, "error_type": self.error_type,
+                    "wall": self.wall}
+        return {"ok": True, "mu_s": self.mu_s, "mu_k": self.mu_k, "omega_c": self.omega_c,
+                "intervals": {k: [lo, hi] for k, (lo, hi) in self.intervals.items()},
+                "reasons": dict(self.reasons), "runtime": self.runtime, "wall": self.wall,
+                "diagnostics": self.diagnostics}
+
+    @classmethod
+    def from_dict(cls, doc: dict[str, Any]) -> "EstimateDocument":
+        if not doc["ok"]:
+            return cls(False, float(doc.get("wall", 0.0)), error=doc.get("error"),
+                       error_type=doc.get("error_type"))
+        return cls(True, float(doc.get("wall", 0.0)), doc.get("mu_s"), doc.get("mu_k"),
+                   doc.get("omega_c"),
+                   {k: (float(v[0]), float(v[1])) for k, v in doc.get("intervals", {}).items()},
+                   dict(doc.get("reasons", {})), float(doc.get("runtime", 0.0)),
+                   dict(doc.get("diagnostics", {})))

@@ -330,6 +330,20 @@ def interval_scale(std_in_window: float) -> float:
     return math.hypot(std_in_window, SYSTEMATIC_SCALE)
 
 
+def calibration_scale(diagnostics: Mapping[str, Any], name: str) -> float:
+    """The scale of ``name``'s error from an estimate's (kept) diagnostics: the
+    :func:`interval_scale` of its history's spread over the averaging window (what the
+    coverage study divides the calibration sets' errors by)."""
+    return interval_scale(float(diagnostics[f"{name}_std_in_window"]))
+
+
+def calibration_path(config: ObserverConfig | None = None) -> Path:
+    """Where the observer reads its shipped calibration."""
+    from .calibration import CALIBRATION_DIR
+
+    return CALIBRATION_DIR / f"{CALIBRATION}.json"
+
+
 def interval_scales(history: Mapping[str, np.ndarray], window_start: float,
                     estimates: Mapping[str, float]) -> dict[str, float]:
     """:func:`interval_scale` of each estimate, from the history over the window."""

@@ -1,11 +1,27 @@
-"""``python -m harness``: the command line lives in the application layer (:mod:`workflows.cli`).
+"""``python -m harness``: the project's command line, found as the console script the installed
+project declares (``drillstring``, pyproject.toml ``[project.scripts]``).
 
-This hand-over is the one place the library names the application; nothing in the library
-imports it (tests/test_layers.py allows exactly this module).
+The library names no application module: the command line lives in the application layer
+and is reached through the installed project's entry point (tests/test_layers.py checks that
+nothing in the library imports the application).
 """
 
 import sys
+from importlib.metadata import entry_points
 
-from workflows.cli import main
+#: The console script of this project.
+SCRIPT = "drillstring"
+
+
+def main() -> int:
+    found = [ep for ep in entry_points(group="console_scripts", name=SCRIPT)
+             if ep.dist is None or ep.dist.name == "drillstring-friction"]
+    if not found:
+        print(f"error: the project is not installed (no console script {SCRIPT!r}): run "
+              "./build.sh, or pip install -e . in this checkout", file=sys.stderr)
+        return 2
+    found[0].load()()
+    return 0
+
 
 sys.exit(main())

@@ -43,7 +43,8 @@ from typing import Any, Callable, Iterable, Protocol, Sequence
 from .campaign_folder import (DOCUMENT_SUFFIX, RECORD_SUFFIX, CampaignFolder, FolderLocked,
                               SpecMismatch, folder_lock)
 from .campaign_spec import F_RAT, CampaignSpec, RandomSampling, RunSpec
-from .cluster import ShippedFile, dask_client, installed_assets, local_cluster, worker_assets
+from .cluster import (ComputeOptions, ShippedFile, dask_client, installed_assets, local_cluster,
+                      worker_assets)
 from .fmu import FmuError, discard_runner, enumeration_items, get_runner
 from .record import PROJECT_VERSION, GroundTruth, Record
 from .simulation import simulate_with_truth
@@ -264,6 +265,7 @@ def run_campaign(
     on_result: Callable[[RunResult], None] | None = None,
     process: RunProcessor | None = None,
     seeds_per_batch: int = 32,
+    compute: ComputeOptions | None = None,
 ) -> CampaignSummary:
     """Run a campaign into ``out_dir``; resume what a previous call left undone.
 
@@ -273,6 +275,9 @@ def run_campaign(
         The campaign (a path is read with :meth:`CampaignSpec.load`).
     out_dir : path
         Output folder (layout in the module docstring).
+    compute : ComputeOptions, optional
+        Workers, scheduler, progress, retry, force and batch size in one object (what jobs
+        pass); the keywords below say the same one by one, for a single call.
     workers : int, optional
         Worker processes of the LocalCluster (default: one per core); 0 means serial.
     scheduler : str, optional
@@ -309,6 +314,13 @@ def run_campaign(
     CampaignSummary
         Also written to ``out_dir/summary.json``.
     """
+    if compute is None:
+        compute = ComputeOptions(workers=0 if serial else workers, scheduler=scheduler,
+                                 progress=progress, retry_failed=retry_failed, force=force,
+                                 batch_size=batch_size)
+    elif (workers, scheduler, serial, progress, retry_failed, force, batch_size) != (
+            None, None, False, True, False, False, None):
+        raise ValueError("give either compute or the keywords it holds, not both")
     if not isinstance(spec, CampaignSpec):
         spec = CampaignSpec.load(spec)
     # everything is checked before anything is written
@@ -322,16 +334,14 @@ def run_campaign(
     with folder_lock(out_dir):
         folder = CampaignFolder(out_dir)
         folder.prepare()
-        folder.claim_spec(spec.to_dict(), force=force)
-        return _run_in(folder, spec, fmu_path, md.guid, workers=workers, scheduler=scheduler,
-                       client=client, serial=serial, progress=progress, max_runs=max_runs,
-                       retry_failed=retry_failed, batch_size=batch_size, on_result=on_result,
-                       process=process, seeds_per_batch=seeds_per_batch)
+        folder.claim_spec(spec.to_dict(), force=compute.force)
+        return _run_in(folder, spec, fmu_path, md.guid, compute, client=client,
+                       max_runs=max_runs, on_result=on_result, process=process,
+                       seeds_per_batch=seeds_per_batch)
 
 
-def _run_in(folder: CampaignFolder, spec: CampaignSpec, fmu_path: Path, guid: str, *,
-            workers: int | None, scheduler: str | None, client: Any, serial: bool,
-            progress: bool, max_runs: int | None, retry_failed: bool, batch_size: int | None,
+def _run_in(folder: CampaignFolder, spec: CampaignSpec, fmu_path: Path, guid: str,
+            compute: ComputeOptions, *, client: Any, max_runs: int | None,
             on_result: Callable[[RunResult], None] | None, process: RunProcessor | None,
             seeds_per_batch: int) -> CampaignSummary:
     """:func:`run_campaign` in a checked, locked folder."""
@@ -339,13 +349,13 @@ def _run_in(folder: CampaignFolder, spec: CampaignSpec, fmu_path: Path, guid: st
     runs = spec.runs()
     by_id = {r.id: r for r in runs}
     state = folder.status([r.id for r in runs], suffix)
-    rerun = set(state.pending) | (set(state.failed) if retry_failed else set())
+    rerun = set(state.pending) | (set(state.failed) if compute.retry_failed else set())
     todo = [r for r in runs if r.id in rerun]
     skipped = len(runs) - len(todo)
     if max_runs is not None:
         todo = todo[:max(0, max_runs)]
 
-    prog = _Progress(len(todo), spec.name, progress and bool(todo))
+    prog = _Progress(len(todo), spec.name, compute.progress and bool(todo))
     t0 = time.perf_counter()
 
     def handle(res: RunResult) -> None:
@@ -365,15 +375,15 @@ def _run_in(folder: CampaignFolder, spec: CampaignSpec, fmu_path: Path, guid: st
     n_workers = 0
     lost = ClusterLoss()
     try:
-        if serial or workers == 0:
-            for batch in make_batches(todo, batch_size or 1, seeds_per_batch):
+        if compute.serial:
+            for batch in make_batches(todo, compute.batch_size or 1, seeds_per_batch):
                 for res in execute_runs(str(fmu_path), batch, process):
                     handle(res)
         elif todo:
             n_workers = _run_distributed(
-                todo, str(fmu_path), handle, lost, workers=workers, scheduler=scheduler,
-                client=client, batch_size=batch_size, process=process,
-                seeds_per_batch=seeds_per_batch,
+                todo, str(fmu_path), handle, lost, workers=compute.workers,
+                scheduler=compute.scheduler, client=client, batch_size=compute.batch_size,
+                process=process, seeds_per_batch=seeds_per_batch,
             )
     finally:
         prog.close()

@@ -69,6 +69,59 @@ def dask_client(workers: int | None = None, scheduler: str | None = None,
             cluster.close()
 
 
+@dataclass(frozen=True)
+class ComputeOptions:
+    """Where and how a job runs its work: built once (the command line, from its flags) and
+    handed to every campaign and study.
+
+    Attributes
+    ----------
+    workers : int, optional
+        Worker processes of a local dask cluster (default one per core); 0: serial, in this
+        process.
+    scheduler : str, optional
+        Address of a running dask scheduler (e.g. ``tcp://10.0.0.5:8786``) instead.
+    progress : bool
+        Show progress bars.
+    retry_failed : bool
+        Re-run runs recorded as failed (by default they count as done).
+    force : bool
+        Continue in an output folder made with other settings.
+    batch_size : int, optional
+        Parameter points per dask task (default: automatic).
+    """
+
+    workers: int | None = None
+    scheduler: str | None = None
+    progress: bool = True
+    retry_failed: bool = False
+    force: bool = False
+    batch_size: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.workers is not None and self.workers < 0:
+            raise ValueError(f"workers = {self.workers}: a whole number >= 0 (0: serial)")
+        if self.workers is not None and self.scheduler is not None:
+            raise ValueError(f"workers = {self.workers} and scheduler = {self.scheduler!r}: "
+                             "give one (the scheduler's workers do the work)")
+        if self.batch_size is not None and self.batch_size < 1:
+            raise ValueError(f"batch_size = {self.batch_size}: a whole number >= 1")
+
+    @property
+    def serial(self) -> bool:
+        """Runs in this process, without dask."""
+        return self.workers == 0
+
+    @contextmanager
+    def client(self, client: Any = None) -> Iterator[Any]:
+        """The dask client for a ``with`` block (``client`` if given; None when serial)."""
+        if self.serial and client is None:
+            yield None
+            return
+        with dask_client(self.workers, self.scheduler, client) as c:
+            yield c
+
+
 #: Where workers keep shipped files (one copy per machine, user and content).
 SHIPPED_DIR = Path(tempfile.gettempdir()) / f"drillstring-friction-shipped-{getpass.getuser()}"
 
@@ -156,5 +209,5 @@ def worker_assets(key: str) -> Any:
     return installed(key)
 
 
-__all__ = ["SHIPPED_DIR", "ShippedFile", "dask_client", "installed_assets", "local_cluster",
+__all__ = ["ComputeOptions", "SHIPPED_DIR", "ShippedFile", "dask_client", "installed_assets", "local_cluster",
            "local_group", "ship_together", "worker_assets"]

@@ -35,6 +35,7 @@ from harness.campaign import CampaignSpec, run_campaign  # noqa: E402
 from workflows.cases import CASES, METHODS  # noqa: E402
 from workflows.compare import (CompareConfig, EstimateRun, ParamStats, aggregate_case,  # noqa: E402
                              case_documents, case_spec, estimate_one, run_compare)
+from harness.cluster import ComputeOptions  # noqa: E402
 from harness.noise import NoiseSpec  # noqa: E402
 
 #: The reduced comparison of CI: seeds 0..CI_RUNS-1 of every case, the full job's settings, the
@@ -110,7 +111,8 @@ def _measured_table(measured: dict[tuple[str, str, str], tuple[float, float]]) -
 @pytest.fixture(scope="module")
 def reduced(tmp_path_factory: pytest.TempPathFactory):
     out = tmp_path_factory.mktemp("compare")
-    res = run_compare(CI_CONFIG, out, workers=2, progress=False, command="tests/test_compare.py")
+    res = run_compare(CI_CONFIG, out, compute=ComputeOptions(workers=2, progress=False),
+                      command="tests/test_compare.py")
     # as written (a later test resumes into the same folder with fewer cases)
     on_disk = json.loads((out / "compare.json").read_text())
     return out, res, on_disk
@@ -152,13 +154,14 @@ def test_accuracy_regression(reduced, cell):
 
 def test_resume_makes_no_new_run(reduced):
     out, res, _ = reduced
-    again = run_compare(CI_CONFIG, out, workers=0, progress=False, figures=False)
+    again = run_compare(CI_CONFIG, out, compute=ComputeOptions(workers=0, progress=False),
+                        figures=False)
     assert all(c["session_ok"] == 0 and c["skipped"] == CI_RUNS
                for c in again.doc["campaigns"].values())
     assert _measured_from(again.cases) == _measured_from(res.cases)
     # fewer runs than are on disk: only those seeds are aggregated
-    fewer = run_compare(CompareConfig(runs=2, cases=("1",), methods=CI_METHODS), out, workers=0,
-                        progress=False, figures=False)
+    fewer = run_compare(CompareConfig(runs=2, cases=("1",), methods=CI_METHODS), out,
+                        compute=ComputeOptions(workers=0, progress=False), figures=False)
     assert fewer.cases["1"]["methods"]["rdf"]["params"]["mu_k"]["n"] == 2
 
 
@@ -269,7 +272,8 @@ def main(argv: list[str]) -> int:
         import tempfile
 
         with tempfile.TemporaryDirectory() as tmp:
-            cases = run_compare(CI_CONFIG, tmp, workers=2, figures=False).cases
+            cases = run_compare(CI_CONFIG, tmp, compute=ComputeOptions(workers=2),
+                                figures=False).cases
     print(_measured_table(_measured_from(cases)))
     return 0
 

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import harness
+from harness.cluster import ComputeOptions
 from estimators import EstimationError, get_estimator
 from estimators.hybrid import HYBRID_MODEL, Candidate, HybridConfig, combine, estimate
 from estimators.hybrid.combine import Z90
@@ -168,7 +169,7 @@ def test_the_comparison_reports_the_hybrid_its_candidates_and_the_baseline(tmp_p
 
     cfg = CompareConfig(cases=("1",), runs=1,
                         methods=("observer", "rdf", "ml", "hybrid", "baseline"))
-    run_compare(cfg, tmp_path, workers=0, progress=False)
+    run_compare(cfg, tmp_path, compute=ComputeOptions(workers=0, progress=False))
     doc = json.loads((tmp_path / "compare.json").read_text())
     rows = doc["cases"]["1"]["methods"]
     assert {"hybrid", "baseline", "ml_given_mu_k", "observer_given_mu_k",

@@ -2,8 +2,10 @@
 
 Every import statement of every module is read with ``ast`` (function-local imports, imports
 under ``if``/``try`` included); an import of a package from a higher layer is an upward edge
-and fails the test. The one allowed exception is ``harness/__main__.py``, which hands
-``python -m harness`` over to the application's command line.
+and fails the test. There is no exception: ``python -m harness`` reaches the application's
+command line through the installed project's console script (harness/__main__.py), not by
+importing it. Inside ``estimators``, the shared modules (those directly in the package) import
+no method's folder: a method builds on them, never the other way.
 """
 
 from __future__ import annotations
@@ -16,8 +18,10 @@ ROOT = Path(__file__).resolve().parent.parent
 
 #: Layers from the bottom up; a module may import its own layer and those below it.
 LAYERS = ("harness", "estimators", "workflows")
-#: module -> the higher-layer modules it may import anyway, and why
-ALLOWED = {"harness.__main__": {"workflows.cli"}}  # `python -m harness` runs the app's CLI
+#: module -> the higher-layer modules it may import anyway, and why (none)
+ALLOWED: dict[str, set[str]] = {}
+#: The methods' folders inside estimators (shared modules must not import them).
+METHOD_FOLDERS = ("ml", "rdf", "hybrid", "baseline")
 
 
 def module_name(root: Path, path: Path) -> str:
@@ -71,6 +75,49 @@ def test_no_upward_import_in_the_project() -> None:
     assert upward_edges(ROOT) == []
 
 
+def shared_to_method_edges(root: Path) -> list[str]:
+    """Every import of a method's folder (:data:`METHOD_FOLDERS`) by a module directly in
+    estimators/, as ``file:line: a -> b``."""
+    methods = tuple(f"estimators.{m}" for m in METHOD_FOLDERS)
+    edges = []
+    for path in sorted((root / "estimators").glob("*.py")):
+        src = module_name(root, path)
+        for line, mod in imported_modules(root, path):
+            if mod in methods or mod.startswith(tuple(m + "." for m in methods)):
+                edges.append(f"{path.relative_to(root)}:{line}: {src} -> {mod}")
+    return sorted(set(edges))
+
+
+def test_shared_estimator_modules_import_no_method() -> None:
+    assert shared_to_method_edges(ROOT) == []
+
+
+def test_the_shared_module_check_finds_an_edge(tmp_path: Path) -> None:
+    root = _tree(tmp_path, {
+        "estimators/__init__.py": "", "estimators/regime.py": "from .ml.features import x\n",
+        "estimators/checks.py": "import numpy\n", "estimators/ml/__init__.py": "",
+        "estimators/ml/features.py": "from ..checks import y\n",
+    })
+    assert shared_to_method_edges(root) == [
+        "estimators/regime.py:1: estimators.regime -> estimators.ml.features",
+        "estimators/regime.py:1: estimators.regime -> estimators.ml.features.x"]
+
+
+def test_python_m_harness_runs_the_installed_command_line() -> None:
+    """No import of the application: the console script the project declares."""
+    import subprocess
+    import sys
+
+    text = (ROOT / "harness" / "__main__.py").read_text()
+    assert "workflows" not in "".join(m for _, m in imported_modules(ROOT, ROOT / "harness" /
+                                                                    "__main__.py"))
+    assert 'drillstring = "workflows.cli:console"' in (ROOT / "pyproject.toml").read_text()
+    r = subprocess.run([sys.executable, "-m", "harness", "--help"], capture_output=True,
+                       text=True, cwd=ROOT, timeout=120)
+    assert r.returncode == 0 and "estimate" in r.stdout and "compare" in r.stdout, r.stderr
+    assert "SCRIPT" in text
+
+
 def test_each_layer_is_a_package_with_modules() -> None:
     for layer in LAYERS:
         assert (ROOT / layer / "__init__.py").is_file()
@@ -105,6 +152,8 @@ def test_the_check_finds_upward_edges_in_a_synthetic_tree(tmp_path: Path) -> Non
     edges = upward_edges(root)
     assert edges == [
         "estimators/rdf.py:2: estimators.rdf -> workflows.cases",
+        "harness/__main__.py:1: harness.__main__ -> workflows.cli",
+        "harness/__main__.py:1: harness.__main__ -> workflows.cli.main",
         "harness/noise.py:1: harness.noise -> workflows",
         "harness/noise.py:1: harness.noise -> workflows.report",
         "harness/record.py:2: harness.record -> estimators.rdf",

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import harness
+from harness.cluster import ComputeOptions
 from estimators.base import EstimationError, FrictionEstimate
 from estimators.calibration import IntervalCalibration
 from workflows.ml_datasets import PAPER_DATASETS, DatasetSpec, classify_run, generate, load_dataset
@@ -36,7 +37,7 @@ CI_CONFIG = TrainConfig(lr=0.01, steps=1500, seed=0)
 @pytest.fixture(scope="module")
 def ci_data(tmp_path_factory):
     out = tmp_path_factory.mktemp("ml") / "ci"
-    ds = generate(CI_SPEC, out, workers=0, progress=False)
+    ds = generate(CI_SPEC, out, compute=ComputeOptions(workers=0, progress=False))
     return ds
 
 

@@ -5,8 +5,8 @@ EstimationError that names the real problem.
 Situations: the RDF's omega_c on 60 rpm stick-slip records; the observer's and the ML
 estimator's mu_s on steady rotation; band-limited noise at 10 dB for the RDF; a single NaN; a
 time gap; a record without bitDepth; a record too short for the method. The record checks are
-one module (estimators/checks.py) shared by the three estimators, so each check is shown on
-all three.
+one module (estimators/checks.py) shared by the estimators; tests/test_contract.py shows each
+check on every listed method.
 """
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ from harness.units import RPM
 from workflows.cases import case as paper_case
 
 CASE1 = paper_case("1").start_values
-METHODS = ("observer", "rdf", "ml")
 #: A point of the coverage prior where the string rotates steadily at 60 rpm (found in the
 #: prior's draws: the whole string above omega_c after the start-up).
 STEADY = {"mu_s": 0.381, "mu_k": 0.267, "bitDepth": 2341.0}
@@ -36,57 +35,9 @@ def case1():
     return simulate_with_truth(CASE1, 120.0)[0]
 
 
-def _with(rec, **channels):
-    return replace(rec, **channels)
-
-
-# ---- the record checks, on all three estimators -----------------------------------------
-@pytest.mark.parametrize("method", METHODS)
-def test_a_single_nan_is_named_with_its_time(case1, method):
-    tau = case1.tau_m.copy()
-    tau[5321] = np.nan
-    omega = case1.omega_td.copy()
-    omega[777] = np.nan
-    rec = _with(case1, tau_m=tau, omega_td=omega)
-    with pytest.raises(EstimationError) as err:
-        get_estimator(method)(rec)
-    msg = str(err.value)
-    assert "\n" not in msg
-    if method == "rdf":  # the RDF reads omega_td and tau_surface, not tau_m
-        assert "omega_td has 1 non-finite sample(s) (NaN) at t = 7.77 s" in msg, msg
-    else:
-        assert "has 1 non-finite sample(s) (NaN) at t = " in msg, msg
-        assert ("tau_m" in msg and "53.21" in msg) or ("omega_td" in msg and "7.77" in msg), msg
-
-
-@pytest.mark.parametrize("method", METHODS)
-def test_a_time_gap_is_named_with_where(case1, method):
-    t = case1.time.copy()
-    t[4001:] += 2.5  # 2.5 s missing after t = 40 s
-    rec = _with(case1, time=t)
-    with pytest.raises(EstimationError, match=r"the time jumps by 2\.51 s from t = 40 s to "
-                                              r"42\.51 s \(samples 4000-4001\): a gap"):
-        get_estimator(method)(rec)
-
-
-@pytest.mark.parametrize("method", METHODS)
-def test_time_going_back_is_named(case1, method):
-    t = case1.time.copy()
-    t[300], t[301] = t[301], t[300]
-    with pytest.raises(EstimationError, match=r"time goes back or stands still from t = 3\.01 s"):
-        get_estimator(method)(_with(case1, time=t))
-
-
-@pytest.mark.parametrize("method", METHODS)
-def test_a_record_without_bitdepth_is_refused_by_name(case1, method):
-    """No estimator fills in Well B's defaults: the observer used to run on them silently,
-    the RDF raised a bare KeyError."""
-    params = dict(case1.parameters)
-    del params["bitDepth"]
-    rec = replace(case1, parameters=params, start_values={})
-    with pytest.raises(EstimationError, match=r"^the record has no bitDepth:") as err:
-        get_estimator(method)(rec)
-    assert "never assume default values" in str(err.value)
+# ---- the record checks ----------------------------------------------------------------------
+# A NaN, a gap, time going back, a missing bitDepth and a record too short are checked on every
+# listed method by tests/test_contract.py; here, what is particular to a method.
 
 
 def test_every_missing_parameter_is_named(case1):
@@ -105,18 +56,11 @@ def test_every_missing_parameter_is_named(case1):
         get_estimator("ml")(rec)
 
 
-@pytest.mark.parametrize("method,minimum", [("observer", "60 s"), ("ml", "60 s"),
-                                            ("rdf", "samples")])
-def test_too_short_names_the_minimum(case1, method, minimum):
-    n = 2001 if method != "rdf" else 250
-    short = replace(case1, time=case1.time[:n], tau_m=case1.tau_m[:n],
-                    omega_td=case1.omega_td[:n], tau_surface=case1.tau_surface[:n])
-    with pytest.raises(EstimationError) as err:
-        get_estimator(method)(short)
-    msg = str(err.value)
-    assert "needs at least" in msg and minimum in msg, msg
-    if method == "rdf":
-        assert "the march of this 2500 m string consumes" in msg, msg
+def test_rdf_too_short_names_what_the_march_consumes(case1):
+    short = replace(case1, time=case1.time[:250], tau_m=case1.tau_m[:250],
+                    omega_td=case1.omega_td[:250], tau_surface=case1.tau_surface[:250])
+    with pytest.raises(EstimationError, match="the march of this 2500 m string consumes"):
+        get_estimator("rdf")(short)
 
 
 def test_missing_channel_and_another_rate():

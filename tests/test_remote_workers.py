@@ -118,7 +118,7 @@ def test_processor_files_reach_remote_workers(cluster, tmp_path):
                         fixed={"mu_s": 0.34, "mu_k": 0.187, "nCells": 300}, seeds=[0, 1],
                         noise=NoiseSpec(snr_db=30.0), stop_time=70.0, tau_surface=True)
     proc = EstimateRun.make("1", 70.0, ("observer", "ml"), CASE_DEPTH_MODEL,
-                            observer_fmu=private / "FrictionObserver.fmu")
+                            fmus={"FrictionObserver": private / "FrictionObserver.fmu"})
     s = run_campaign(spec, tmp_path / "est", scheduler=address, progress=False, process=proc,
                      batch_size=1, seeds_per_batch=1)
     assert s.n_done == 2 and s.n_failed == 0, s.failures

@@ -20,6 +20,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from estimators.methods import (HYBRID_ROWS, LONG_RECORD_S, NAMES, PAPER_METHODS, SHORT_RECORD_S,
+                                row_titles, table_rows)
+
 #: omega_c of every case [rad/s] (14 rpm).
 OMEGA_C = 14.0 * math.pi / 30.0
 #: Bit depth (MD) of the cases [m]; the FMU's default.
@@ -28,28 +31,23 @@ CASE_DEPTH = 2500.0
 SNR_DB = 10.0
 #: The paper's number of noisy runs per case.
 N_RUNS = 75
-#: Record length of the adaptive observer [s].
-OBSERVER_DURATION = 600.0
-#: Record length of the RDF and ML estimators [s].
-SHORT_DURATION = 120.0
+#: Record length of the adaptive observer [s] (the methods' "long" record).
+OBSERVER_DURATION = LONG_RECORD_S
+#: Record length of the RDF and ML estimators [s] (the methods' "short" record).
+SHORT_DURATION = SHORT_RECORD_S
 #: Sample rate of every record [Hz].
 SAMPLE_RATE = 100.0
 #: The paper's three estimators, in the tables' order (the comparison's default).
-METHODS = ("observer", "rdf", "ml")
-#: Every method the comparison can run: the paper's three, their combination (paper VI-D) and
-#: the industry baseline (``--method``; ``./build.sh demo`` runs all five).
-ALL_METHODS = METHODS + ("hybrid", "baseline")
+METHODS = PAPER_METHODS
+#: Every method the comparison can run (:data:`estimators.methods.METHODS`): the paper's three,
+#: their combination (paper VI-D) and the industry baseline (``./build.sh demo`` runs all five).
+ALL_METHODS = NAMES
 #: The hybrid's mu_s candidates, reported as rows of their own: row name -> source.
-HYBRID_CANDIDATES = {"ml_given_mu_k": "ml | mu_k", "observer_given_mu_k": "observer | mu_k",
-                     "replay_given_mu_k": "replay | mu_k"}
+HYBRID_CANDIDATES = HYBRID_ROWS
 #: The rows of the tables, in order.
-TABLE_ROWS = METHODS + tuple(HYBRID_CANDIDATES) + ("hybrid", "baseline")
-METHOD_NAMES = {"observer": "adaptive observer", "rdf": "recursive dynamics",
-                "ml": "machine learning", "hybrid": "hybrid (RDF mu_k fixed)",
-                "baseline": "industry baseline (one factor)",
-                "ml_given_mu_k": "ML network, mu_k given (hybrid's)",
-                "observer_given_mu_k": "observer, mu_k given (hybrid's)",
-                "replay_given_mu_k": "start-up replay, mu_k given (hybrid's)"}
+TABLE_ROWS = table_rows()
+#: Row -> title.
+METHOD_NAMES = row_titles()
 PARAMETERS = ("mu_s", "mu_k")
 
 

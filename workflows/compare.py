@@ -31,12 +31,11 @@ estimators' results stand. ``DIR/compare.json`` aggregates them (:func:`aggregat
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
 import platform
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
@@ -45,17 +44,18 @@ import numpy as np
 
 from harness.campaign import CampaignSpec, RunSpec, run_campaign
 from harness.campaign_folder import CampaignFolder, folder_lock
-from harness.cluster import ShippedFile, dask_client, local_group, ship_together
-from harness.fmu import FmuError, default_fmu
+from harness.cluster import ComputeOptions
 from harness.noise import NoiseSpec, empirical_snr_db
 from harness.record import PROJECT_VERSION, GroundTruth, Record, atomic_write_bytes, to_json
 
-from .cases import (ALL_METHODS, CASES, HYBRID_CANDIDATES, METHODS, N_RUNS, OBSERVER_DURATION, OMEGA_C,
+from estimators.base import EstimateDocument
+from estimators.methods import method
+
+from .cases import (ALL_METHODS, CASES, METHODS, N_RUNS, OBSERVER_DURATION, OMEGA_C,
                     PARAMETERS, SAMPLE_RATE, SHORT_DURATION, SNR_DB, case as get_case, paper)
+from .method_runs import ShippedSetup, estimate_one
 
 FORMAT = "drillstring-compare/1"
-#: Seconds between the observer history samples kept per run (for the convergence figure).
-HISTORY_STEP = 1.0
 
 
 def default_ml_model() -> str:
@@ -150,86 +150,6 @@ def case_spec(case_name: str, cfg: CompareConfig) -> CampaignSpec:
 
 
 # ---- worker side -------------------------------------------------------------------------
-def _decimate(history: dict[str, np.ndarray], step: float) -> dict[str, list[float]]:
-    t = np.asarray(history["time"])
-    k = max(1, int(round(step / (t[1] - t[0])))) if t.size > 1 else 1
-    return {name: np.asarray(history[name])[::k].tolist()
-            for name in ("time", "mu_s_hat", "mu_k_hat")}
-
-
-def _diagnostics(method: str, d: dict[str, Any]) -> dict[str, Any]:
-    if method == "observer":
-        keep = ("mu_s_0", "mu_k_0", "mu_s_std_in_window", "mu_k_std_in_window",
-                "kinematic_share", "window_start", "interval_scale", "mu_s_unidentified")
-        out = {k: d[k] for k in keep if k in d}
-        out["history"] = _decimate(d["history"], HISTORY_STEP)
-    elif method == "rdf":
-        keep = ("samples_used", "residual_rms", "omega_c_hat", "omega_c_identified", "cutoffs",
-                "omega_c_interval", "mu_k_sd")
-        out = {k: d[k] for k in keep if k in d}
-    elif method == "hybrid":
-        out = {k: d[k] for k in ("sources", "candidates", "weights", "rdf", "replay") if k in d}
-    elif method == "baseline":
-        out = {k: d[k] for k in ("window", "tau_mean", "normal_force_model", "samples") if k in d}
-    else:
-        out = {k: d[k] for k in ("features", "outside_training_range", "mu_s_unidentified")
-               if k in d}
-    if "torque_oscillation" in d:
-        out["torque_oscillation_ratio"] = d["torque_oscillation"].ratio
-    return out
-
-
-def estimate_one(method: str, record: Record, ml_model: str | os.PathLike | None = None,
-                 observer_fmu: str | os.PathLike | None = None,
-                 calibration: Any = None) -> dict[str, Any]:
-    """One estimator on one record, as a JSON-able document.
-
-    ``ml_model`` is the ML network (its stem), ``observer_fmu`` FrictionObserver.fmu (default:
-    the built one), ``calibration`` an :class:`estimators.calibration.IntervalCalibration` for
-    the observer or the ML estimator (default: the shipped one).
-
-    ``{"ok": True, "mu_s", "mu_k", "omega_c", "intervals", "reasons", "runtime" (the
-    estimator's own timing [s]), "wall" [s], "diagnostics"}``, or ``{"ok": False, "error",
-    "error_type", "wall"}`` when the estimator refuses the record (``EstimationError``) or its
-    FMU fails (``FmuError``).
-    """
-    from estimators import EstimationError, get_estimator
-    from estimators.hybrid import HybridConfig
-    from estimators.observer import ObserverConfig
-
-    estimate = get_estimator(method)
-    t0 = time.perf_counter()
-    try:
-        if method == "ml":
-            est = estimate(record, ml_model, calibration)
-        elif method == "observer" and (observer_fmu is not None or calibration is not None):
-            est = estimate(record, ObserverConfig(fmu=observer_fmu, calibration=calibration))
-        elif method == "hybrid" and observer_fmu is not None:
-            est = estimate(record, HybridConfig(observer=ObserverConfig(fmu=observer_fmu)))
-        else:
-            est = estimate(record)
-    except (EstimationError, FmuError) as exc:
-        return {"ok": False, "error": str(exc), "error_type": type(exc).__name__,
-                "wall": time.perf_counter() - t0}
-    row = est.as_dict()
-    return {"ok": True, **{k: row[k] for k in ("mu_s", "mu_k", "omega_c", "intervals",
-                                               "reasons")},
-            "runtime": est.runtime, "wall": time.perf_counter() - t0,
-            "diagnostics": _diagnostics(method, est.diagnostics)}
-
-
-def model_files(ml_model: str | os.PathLike) -> tuple[ShippedFile, ...]:
-    """The files of an ML network to ship to workers: its .npz, .json and, when there, its
-    interval calibration."""
-    from estimators.ml.estimator import CALIBRATION_SUFFIX
-
-    stem = Path(ml_model)
-    stem = stem.with_suffix("") if stem.suffix in (".npz", ".json") else stem
-    files = [stem.with_suffix(".npz"), stem.with_suffix(".json")]
-    sidecar = stem.with_name(stem.name + CALIBRATION_SUFFIX)
-    return ship_together(files + ([sidecar] if sidecar.is_file() else []))
-
-
 def _noise_doc(clean: Record, noisy: Record) -> dict[str, Any]:
     assert noisy.noise is not None
     return {"sigma": noisy.noise["sigma"],
@@ -240,36 +160,31 @@ def _noise_doc(clean: Record, noisy: Record) -> dict[str, Any]:
 @dataclass(frozen=True)
 class EstimateRun:
     """The worker-side work of one comparison run (a :class:`harness.campaign.RunProcessor`):
-    the long and the short noisy records of the module docstring, each method on its record.
+    the long and the short noisy records of the module docstring, each method on the record
+    its descriptor asks for (:attr:`estimators.methods.Method.record`).
 
     It carries the files the estimators load (FrictionObserver.fmu, the ML network's .npz and
-    .json), so workers on other machines need none of the client's paths.
+    .json: :class:`workflows.method_runs.ShippedSetup`), so workers on other machines need
+    none of the client's paths.
     """
 
     case: str
     short_duration: float
-    methods: tuple[str, ...]
-    ml_model: tuple[ShippedFile, ...]
-    observer_fmu: ShippedFile | None = None
+    setups: tuple[ShippedSetup, ...]
 
     @classmethod
     def make(cls, case: str, short_duration: float, methods: Sequence[str],
-             ml_model: str | os.PathLike,
-             observer_fmu: str | os.PathLike | None = None) -> "EstimateRun":
-        """The processor of ``case`` with the network at ``ml_model`` (a stem) and the observer
-        FMU (default: the built one)."""
-        model = model_files(ml_model) if "ml" in methods else ()
-        obs = ShippedFile.read(observer_fmu or default_fmu("FrictionObserver")) \
-            if "observer" in methods or "hybrid" in methods else None
-        return cls(case, short_duration, tuple(methods), model, obs)
+             ml_model: str | os.PathLike | None = None,
+             fmus: dict[str, str | os.PathLike] | None = None) -> "EstimateRun":
+        """The processor of ``case``: each method's config with the network at ``ml_model`` (a
+        stem; for the methods that take one) and the FMUs of ``fmus`` (FMU name -> path;
+        default the built ones)."""
+        return cls(case, short_duration, tuple(
+            ShippedSetup.make(m, method(m).setup(network=ml_model, fmus=fmus)) for m in methods))
 
-    def _estimate(self, method: str, record: Record) -> dict[str, Any]:
-        model = local_group(self.ml_model) / Path(self.ml_model[0].name).stem \
-            if method == "ml" else None
-        obs = self.observer_fmu.local_path() \
-            if method in ("observer", "hybrid") and self.observer_fmu \
-            else None
-        return estimate_one(method, record, model, obs)
+    @property
+    def methods(self) -> tuple[str, ...]:
+        return tuple(s.method for s in self.setups)
 
     def records(self, run: RunSpec, record: Record) -> tuple[Record, Record, Record]:
         """(long noisy, short noise-free, short noisy) records of ``run`` from its noise-free
@@ -281,8 +196,8 @@ class EstimateRun:
 
     def __call__(self, run: RunSpec, record: Record, truth: GroundTruth) -> dict[str, Any]:
         long_rec, short_clean, short_rec = self.records(run, record)
-        inputs = {"observer": long_rec, "rdf": short_rec, "ml": short_rec, "hybrid": long_rec,
-                  "baseline": short_rec}
+        inputs = {"long": long_rec, "short": short_rec}
+        wants = {s.method: method(s.method).record for s in self.setups}
         return {
             "case": self.case, "seed": run.seed, "run_id": run.id,
             "true": {k: record.true_friction[k] for k in ("mu_s", "mu_k", "omega_c")}
@@ -291,8 +206,9 @@ class EstimateRun:
                                  **_noise_doc(record, long_rec)},
                         "short": {"duration": short_rec.duration,
                                   **_noise_doc(short_clean, short_rec)}},
-            "input": {m: ("long" if inputs[m] is long_rec else "short") for m in self.methods},
-            "estimates": {m: self._estimate(m, inputs[m]) for m in self.methods},
+            "input": wants,
+            "estimates": {s.method: s.document(inputs[wants[s.method]]).to_dict()
+                          for s in self.setups},
             "fmu_guid": record.fmu_guid, "worker_pid": os.getpid(),
         }
 
@@ -383,25 +299,38 @@ class CaseStats:
     snr_db_empirical: dict[str, dict[str, float]] = field(default_factory=dict)
 
 
-def _candidate_stats(case_name: str, ok: Sequence[dict[str, Any]]) -> dict[str, "MethodStats"]:
-    """The hybrid's mu_s candidates (:data:`workflows.cases.HYBRID_CANDIDATES`) as rows of their
-    own: each candidate's mu_s over the runs where the hybrid ran (mu_k is the RDF's, given)."""
+def _runtimes(rt: Sequence[float]) -> dict[str, float | None]:
+    x = np.asarray(rt, dtype=float)
+    return {"runtime_mean": float(x.mean()) if x.size else None,
+            "runtime_median": float(np.median(x)) if x.size else None,
+            "runtime_max": float(x.max()) if x.size else None}
+
+
+def _row_stats(case_name: str, row: str, source: str,
+               ok: Sequence[EstimateDocument]) -> "MethodStats":
+    """A method's candidate (:attr:`estimators.methods.Method.rows`: the hybrid's mu_s
+    candidates) as a row of its own: its mu_s over the runs where the method ran."""
     c = get_case(case_name)
-    out: dict[str, MethodStats] = {}
-    for row, source in HYBRID_CANDIDATES.items():
-        cands = [x for e in ok for x in e["diagnostics"].get("candidates", [])
-                 if x["source"] == source]
-        vals = [x["value"] for x in cands if x["value"] is not None]
-        ivs = [x["interval"] for x in cands if x["value"] is not None]
-        why = [x["reason"] for x in cands if x["value"] is None]
-        rt = np.array([x["runtime"] for x in cands], dtype=float)
-        out[row] = MethodStats(
-            method=row, n_ok=len(vals), n_failed=0,
-            params={"mu_s": ParamStats.of(vals, c.true["mu_s"], None, ivs, why)},
-            runtime_mean=float(rt.mean()) if rt.size else None,
-            runtime_median=float(np.median(rt)) if rt.size else None,
-            runtime_max=float(rt.max()) if rt.size else None, errors=[])
-    return out
+    cands = [x for e in ok for x in e.diagnostics.get("candidates", []) if x["source"] == source]
+    vals = [x["value"] for x in cands if x["value"] is not None]
+    ivs = [x["interval"] for x in cands if x["value"] is not None]
+    why = [x["reason"] for x in cands if x["value"] is None]
+    return MethodStats(method=row, n_ok=len(vals), n_failed=0,
+                       params={"mu_s": ParamStats.of(vals, c.true["mu_s"], None, ivs, why)},
+                       **_runtimes([x["runtime"] for x in cands]), errors=[])
+
+
+def _param_cells(case_name: str, m: str, ok: Sequence[EstimateDocument]) -> dict[str, ParamStats]:
+    """The cells of method ``m``'s tabulated parameters."""
+    truth = {**get_case(case_name).true, "omega_c": OMEGA_C}
+    params: dict[str, ParamStats] = {}
+    for p in method(m).table:
+        vals = [e.value(p) for e in ok if e.value(p) is not None]
+        ivs = [e.intervals[p] for e in ok if e.value(p) is not None and p in e.intervals]
+        why = [e.reasons[p] for e in ok if e.value(p) is None and p in e.reasons]
+        if vals or why or paper(case_name, m, p) is not None:
+            params[p] = ParamStats.of(vals, truth[p], paper(case_name, m, p), ivs, why)
+    return params
 
 
 def aggregate_case(case_name: str, docs: Iterable[dict[str, Any]], methods: Sequence[str],
@@ -411,31 +340,19 @@ def aggregate_case(case_name: str, docs: Iterable[dict[str, Any]], methods: Sequ
     docs = list(docs)
     out: dict[str, MethodStats] = {}
     for m in methods:
-        ests = [d["estimates"][m] for d in docs if m in d["estimates"]]
-        ok = [e for e in ests if e["ok"]]
-        errors = [{"seed": d["seed"], "error_type": d["estimates"][m]["error_type"],
-                   "error": d["estimates"][m]["error"]}
-                  for d in docs if m in d["estimates"] and not d["estimates"][m]["ok"]]
-        params: dict[str, ParamStats] = {}
-        truth = {**c.true, "omega_c": OMEGA_C}
-        for p in PARAMETERS + (("omega_c",) if m == "rdf" else ()):
-            vals = [e[p] for e in ok if e[p] is not None]
-            ivs = [e["intervals"][p] for e in ok
-                   if e[p] is not None and p in e.get("intervals", {})]
-            why = [e["reasons"][p] for e in ok if e[p] is None and p in e.get("reasons", {})]
-            if vals or why or paper(case_name, m, p) is not None:
-                params[p] = ParamStats.of(vals, truth[p], paper(case_name, m, p), ivs, why)
-        rt = np.array([e["runtime"] for e in ok], dtype=float)
+        ests = [(d, EstimateDocument.from_dict(d["estimates"][m]))
+                for d in docs if m in d["estimates"]]
+        ok = [e for _, e in ests if e.ok]
+        errors = [{"seed": d["seed"], "error_type": e.error_type, "error": e.error}
+                  for d, e in ests if not e.ok]
         out[m] = MethodStats(
-            method=m, n_ok=len(ok), n_failed=len(errors), params=params,
-            runtime_mean=float(rt.mean()) if rt.size else None,
-            runtime_median=float(np.median(rt)) if rt.size else None,
-            runtime_max=float(rt.max()) if rt.size else None, errors=errors,
-            omega_c_identified=sum(1 for e in ok if e["omega_c"] is not None)
-            if m == "rdf" else None,
+            method=m, n_ok=len(ok), n_failed=len(errors), params=_param_cells(case_name, m, ok),
+            **_runtimes([e.runtime for e in ok]), errors=errors,
+            omega_c_identified=sum(1 for e in ok if e.omega_c is not None)
+            if "omega_c" in method(m).table else None,
         )
-        if m == "hybrid":
-            out.update(_candidate_stats(case_name, ok))
+        for row, source in method(m).rows.items():
+            out[row] = _row_stats(case_name, row, source, ok)
     snr: dict[str, dict[str, float]] = {}
     for which in ("long", "short"):
         vals: dict[str, list[float]] = {}
@@ -503,11 +420,7 @@ def run_compare(
     cfg: CompareConfig,
     out_dir: str | os.PathLike,
     *,
-    workers: int | None = None,
-    scheduler: str | None = None,
-    progress: bool = True,
-    retry_failed: bool = False,
-    force: bool = False,
+    compute: ComputeOptions = ComputeOptions(),
     figures: bool = True,
     command: str | None = None,
     say: Callable[[str], None] | None = None,
@@ -521,15 +434,9 @@ def run_compare(
     out_dir : path
         ``DIR/cases/<case>/`` (one campaign folder per case), ``DIR/experiment.json``,
         ``DIR/compare.json``, ``DIR/report.md``, ``DIR/figures/*.png``.
-    workers : int, optional
-        dask worker processes of the local cluster (default one per core); 0: serial.
-    scheduler : str, optional
-        Address of an existing dask scheduler instead.
-    progress : bool
-        A tqdm bar per case.
-    retry_failed, force
-        As for campaigns: re-run recorded failures; continue in a folder made with other
-        settings.
+    compute : ComputeOptions
+        Workers (0: serial) or a scheduler, progress bars (one per case), ``retry_failed``
+        (re-run recorded failures), ``force`` (continue in a folder made with other settings).
     figures : bool
         Write the report's figures (and the report).
     command : str, optional
@@ -537,36 +444,37 @@ def run_compare(
     """
     out = Path(out_dir)
     with folder_lock(out):
-        return _run_compare_in(out, cfg, workers=workers, scheduler=scheduler,
-                               progress=progress, retry_failed=retry_failed, force=force,
-                               figures=figures, command=command, say=say)
+        return _run_compare_in(out, cfg, compute=compute, figures=figures, command=command,
+                               say=say)
 
 
-def _run_compare_in(out: Path, cfg: CompareConfig, *, workers: int | None,
-                    scheduler: str | None, progress: bool, retry_failed: bool, force: bool,
-                    figures: bool, command: str | None,
+def _run_cases(out: Path, cfg: CompareConfig, specs: dict[str, CampaignSpec],
+               compute: ComputeOptions, say: Callable[[str], None]) -> dict[str, Any]:
+    """Each case's campaign with the estimates on the workers; the campaign summaries."""
+    summaries = {}
+    model = cfg.model()
+    # runs are matched by id (content); this folder's settings were checked before
+    per_case = replace(compute, force=True, batch_size=1)
+    with compute.client() as client:
+        for c, spec in specs.items():
+            proc = EstimateRun.make(c, cfg.short_duration, cfg.methods, model)
+            summaries[c] = s = run_campaign(spec, out / "cases" / c, client=client,
+                                            compute=per_case, process=proc, seeds_per_batch=1)
+            say(f"case {c}: {s.n_done} of {s.n_runs} runs done ({s.session_ok} now, "
+                f"{s.skipped} already there), {s.n_failed} failed, {s.elapsed:.0f} s")
+    return summaries
+
+
+def _run_compare_in(out: Path, cfg: CompareConfig, *, compute: ComputeOptions, figures: bool,
+                    command: str | None,
                     say: Callable[[str], None] | None) -> CompareResult:
     """:func:`run_compare` in a locked output folder."""
-    _check_experiment(out, cfg, force)
+    _check_experiment(out, cfg, compute.force)
     say = say or (lambda s: None)
     t0 = time.perf_counter()
     load0 = _load()
-    model = cfg.model()
     specs = {c: case_spec(c, cfg) for c in cfg.cases}
-    summaries = {}
-    serial = workers == 0
-    with contextlib.ExitStack() as stack:
-        client = None if serial else stack.enter_context(dask_client(workers, scheduler))
-        for c, spec in specs.items():
-            proc = EstimateRun.make(c, cfg.short_duration, cfg.methods, model)
-            # runs are matched by id (content); this folder's settings were checked above
-            summaries[c] = run_campaign(
-                spec, out / "cases" / c, client=client, serial=serial, progress=progress,
-                retry_failed=retry_failed, force=True, process=proc, seeds_per_batch=1,
-                batch_size=1)
-            s = summaries[c]
-            say(f"case {c}: {s.n_done} of {s.n_runs} runs done ({s.session_ok} now, "
-                f"{s.skipped} already there), {s.n_failed} failed, {s.elapsed:.0f} s")
+    summaries = _run_cases(out, cfg, specs, compute, say)
     run_wall = time.perf_counter() - t0
 
     cases: dict[str, Any] = {}

@@ -22,11 +22,10 @@ so that a new calibration measures into a new folder.
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import json
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -34,18 +33,19 @@ import numpy as np
 
 from harness.campaign import CampaignSpec, RandomSampling, RunSpec, run_campaign
 from harness.campaign_folder import CampaignFolder
-from harness.cluster import ShippedFile, dask_client, local_group
+from harness.cluster import ComputeOptions
 from harness.noise import NoiseSpec
 from harness.record import GroundTruth, Record
 
+from estimators.base import EstimateDocument
+from estimators.methods import METHODS, method
+
 from .cases import OBSERVER_DURATION, OMEGA_C, SAMPLE_RATE, SHORT_DURATION, SNR_DB
-from .compare import estimate_one, model_files
+from .method_runs import ShippedSetup
 
 #: The prior of the coverage study (f_rat = mu_k/mu_s).
 PRIOR: dict[str, tuple[float, float]] = {"mu_s": (0.25, 0.5), "f_rat": (0.5, 0.85),
                                          "bitDepth": (1800.0, 2900.0)}
-#: The parameters each method returns.
-RETURNS = {"observer": ("mu_s", "mu_k"), "rdf": ("mu_k", "omega_c"), "ml": ("mu_s", "mu_k")}
 
 
 def _default_model() -> str:
@@ -103,7 +103,7 @@ class CoverageSet:
         if self.depth is not None:
             ranges.pop("bitDepth")
             fixed["bitDepth"] = self.depth
-        long = self.observer_n > 0 and "observer" in self.methods
+        long = self.observer_n > 0 and any(method(m).record == "long" for m in self.methods)
         return CampaignSpec(
             name=f"coverage-{self.name}",
             description=(f"interval {self.role} set: {self.n} draws of mu_s {PRIOR['mu_s']}, "
@@ -137,41 +137,39 @@ def resolve(cset: CoverageSet) -> CoverageSet:
 
 @dataclass(frozen=True)
 class CoverageRun:
-    """The worker-side work of one draw (a :class:`harness.campaign.RunProcessor`)."""
+    """The worker-side work of one draw (a :class:`harness.campaign.RunProcessor`): each
+    method on its record (short: the first 120 s; long: the whole 600 s, for the first
+    ``observer_n`` draws), with unit intervals in a calibration set."""
 
     cset: CoverageSet
-    ml_files: tuple[ShippedFile, ...]
-    calibrate: bool
+    setups: tuple[ShippedSetup, ...]
 
     @classmethod
     def make(cls, cset: CoverageSet) -> "CoverageRun":
-        files = model_files(cset.model()) if "ml" in cset.methods else ()
-        return cls(cset, files, cset.role == "calibration")
-
-    def _calibration(self, method: str) -> Any:
-        if not self.calibrate or method == "rdf":
-            return None
         from estimators.calibration import unit_calibration
 
-        return unit_calibration(method, RETURNS[method])
+        setups = []
+        for name in cset.methods:
+            m = method(name)
+            fields: dict[str, Any] = {}
+            if cset.role == "calibration" and m.calibrated is not None:
+                fields[m.calibrated.field] = unit_calibration(name, m.returns)
+            setups.append(ShippedSetup.make(name, m.setup(network=cset.model(), **fields)))
+        return cls(cset, tuple(setups))
 
     def __call__(self, run: RunSpec, record: Record, truth: GroundTruth) -> dict[str, Any]:
         assert run.noise is not None
         seed = self.cset.noise_seed0 + run.index
         short = record.head(SHORT_DURATION) if record.duration > SHORT_DURATION else record
-        inputs = {"rdf": run.noise.apply(short, seed), "ml": None, "observer": None}
-        inputs["ml"] = inputs["rdf"]
-        if "observer" in self.cset.methods and run.index < self.cset.observer_n:
-            inputs["observer"] = run.noise.apply(record, seed)
-        model = local_group(self.ml_files) / Path(self.ml_files[0].name).stem \
-            if self.ml_files else None
+        inputs = {"short": run.noise.apply(short, seed),
+                  "long": run.noise.apply(record, seed) if run.index < self.cset.observer_n
+                  else None}
         late = truth.time >= truth.time[-1] - 60.0
         estimates = {}
-        for m in self.cset.methods:
-            if inputs[m] is None:
-                continue
-            estimates[m] = estimate_one(m, inputs[m], model if m == "ml" else None,
-                                        calibration=self._calibration(m))
+        for s in self.setups:
+            rec = inputs[method(s.method).record]
+            if rec is not None:
+                estimates[s.method] = s.document(rec).to_dict()
         return {"index": run.index, "seed": seed, "point": run.point,
                 "true": record.true_friction, "duration": record.duration,
                 "bit_min_late": float(np.min(truth.omega_bit[late])),
@@ -195,14 +193,13 @@ def set_folder(out: Path, cset: CoverageSet) -> Path:
 
 
 def run_set(cset: CoverageSet, out: str | os.PathLike, *, client: Any = None,
-            workers: int | None = None, progress: bool = True) -> list[dict[str, Any]]:
-    """Run (or resume) one set; its documents."""
+            compute: ComputeOptions = ComputeOptions()) -> list[dict[str, Any]]:
+    """Run (or resume) one set (on ``client``, else as ``compute`` says); its documents."""
     cset = resolve(cset)
     folder = set_folder(Path(out), cset)
     spec = cset.spec()
-    run_campaign(spec, folder, client=client, workers=workers,
-                 serial=client is None and workers == 0, progress=progress,
-                 process=CoverageRun.make(cset), seeds_per_batch=1, batch_size=1, force=True)
+    run_campaign(spec, folder, client=client, process=CoverageRun.make(cset), seeds_per_batch=1,
+                 compute=replace(compute, batch_size=1, force=True))
     return documents(folder, spec)
 
 
@@ -211,33 +208,25 @@ def documents(folder: Path, spec: CampaignSpec) -> list[dict[str, Any]]:
 
 
 # ---- calibration --------------------------------------------------------------------------
-def scale_of(method: str, estimate: dict[str, Any], param: str) -> float:
-    """The estimator's own scale of a parameter's error, from its run document: the observer's
-    :func:`estimators.observer.interval_scale` of its history's spread, 1 for the network."""
-    if method == "observer":
-        from estimators.observer import interval_scale
-
-        return interval_scale(estimate["diagnostics"][f"{param}_std_in_window"])
-    return 1.0
+def _estimates(docs: Sequence[dict[str, Any]], name: str
+               ) -> list[tuple[dict[str, Any], EstimateDocument]]:
+    """(run document, method ``name``'s estimate) of every run that ran it."""
+    return [(d, EstimateDocument.from_dict(d["estimates"][name])) for d in docs
+            if name in d["estimates"]]
 
 
-def scores(docs: Sequence[dict[str, Any]], method: str) -> dict[str, np.ndarray]:
-    """(true - estimate)/scale of every returned parameter of ``method`` in calibration
-    documents."""
+def scores(docs: Sequence[dict[str, Any]], name: str) -> dict[str, np.ndarray]:
+    """(true - estimate)/scale of every returned parameter of method ``name`` in calibration
+    documents (the scale: :meth:`estimators.methods.Method.calibration_scale`)."""
+    m = method(name)
     out: dict[str, list[float]] = {}
-    for d in docs:
-        e = d["estimates"].get(method)
-        if not e or not e["ok"]:
-            continue
-        for p in RETURNS[method]:
-            if e[p] is not None:
-                out.setdefault(p, []).append((d["true"][p] - e[p]) / scale_of(method, e, p))
+    for d, e in _estimates(docs, name):
+        for p in m.returns:
+            value = e.value(p) if e.ok else None
+            if value is not None:
+                out.setdefault(p, []).append(
+                    (d["true"][p] - value) / m.calibration_scale(e.diagnostics, p))
     return {p: np.asarray(v) for p, v in out.items()}
-
-
-SCALES = {"observer": "sqrt(s^2 + 0.01^2), s the standard deviation of the adapted history "
-                      "over the averaging window",
-          "ml": "1 (a constant width)"}
 
 
 def fit_calibrations(out: str | os.PathLike, command: str | None = None,
@@ -245,29 +234,25 @@ def fit_calibrations(out: str | os.PathLike, command: str | None = None,
                      sets: Sequence[str] | None = None) -> list[Path]:
     """Fit the observer's and the ML networks' calibrations from the calibration sets in
     ``out`` (all, or those named in ``sets``) and write them where the estimators read them."""
-    from estimators.calibration import CALIBRATION_DIR, IntervalCalibration
-    from estimators.ml.estimator import CALIBRATION_SUFFIX
+    from estimators.calibration import IntervalCalibration
 
     written = []
     for cset in (resolve(s) for s in SETS.values()
                  if s.role == "calibration" and (sets is None or s.name in sets)):
         docs = documents(set_folder(Path(out), cset), cset.spec())
-        for method in ("observer", "ml"):
-            if method not in cset.methods:
+        for name in cset.methods:
+            m = method(name)
+            if m.calibrated is None:
                 continue
-            sc = scores(docs, method)
+            sc = scores(docs, name)
             prov = {"set": cset.name, "prior": PRIOR, "depth": cset.depth, "draws": len(docs),
                     "sampling_seed": cset.sampling_seed, "noise_seeds": [
                         cset.noise_seed0, cset.noise_seed0 + cset.n - 1], "snr_db": SNR_DB,
-                    "record_s": OBSERVER_DURATION if method == "observer" else SHORT_DURATION,
-                    "command": command, "well": "Well B, 60 rpm, omega_c 14 rpm"}
-            cal = IntervalCalibration.fit(method, sc, {p: SCALES[method] for p in sc},
+                    "record_s": m.record_length, "command": command,
+                    "well": "Well B, 60 rpm, omega_c 14 rpm"}
+            cal = IntervalCalibration.fit(name, sc, {p: m.calibrated.scale_text for p in sc},
                                           provenance=prov)
-            if method == "observer":
-                path = CALIBRATION_DIR / "observer.json"
-            else:
-                stem = Path(cset.model())
-                path = stem.with_name(stem.name + CALIBRATION_SUFFIX)
+            path = m.calibration_path(m.setup(network=cset.model()))
             written.append(cal.save(path))
             say(f"{path}: " + ", ".join(f"{p} [{c.q_low:+.4g}, {c.q_high:+.4g}] x scale (n={c.n})"
                                         for p, c in cal.parameters.items()))
@@ -297,28 +282,33 @@ class CoverageCell:
         return self.covered / self.returned if self.returned else None
 
 
+def _cell(set_name: str, name: str, p: str,
+          ests: Sequence[tuple[dict[str, Any], EstimateDocument]]) -> CoverageCell:
+    """One method's one parameter over a set's estimates."""
+    ok = [(d, e) for d, e in ests if e.ok]
+    ret = [(d, e) for d, e in ok if e.value(p) is not None]
+    why: dict[str, int] = {}
+    for _, e in ok:
+        if e.value(p) is None and p in e.reasons:
+            key = e.reasons[p].split(":")[0][:90]
+            why[key] = why.get(key, 0) + 1
+    width = np.array([e.intervals[p][1] - e.intervals[p][0] for _, e in ret])
+    err = np.array([e.value(p) - d["true"][p] for d, e in ret])
+    cov = sum(1 for d, e in ret if e.intervals[p][0] <= d["true"][p] <= e.intervals[p][1])
+    return CoverageCell(
+        set_name, name, p, len(ests), len(ests) - len(ok), len(ret), sum(why.values()),
+        cov, float(width.mean()) if width.size else None,
+        float(np.median(width)) if width.size else None,
+        float(np.sqrt(np.mean(err**2))) if err.size else None, why)
+
+
 def coverage_cells(docs: Sequence[dict[str, Any]], set_name: str) -> list[CoverageCell]:
+    """Every method's every returned parameter over a test set."""
     cells = []
-    for method in ("observer", "rdf", "ml"):
-        ests = [(d, d["estimates"][method]) for d in docs if method in d["estimates"]]
-        if not ests:
-            continue
-        for p in RETURNS[method]:
-            ok = [(d, e) for d, e in ests if e["ok"]]
-            ret = [(d, e) for d, e in ok if e[p] is not None]
-            why: dict[str, int] = {}
-            for _, e in ok:
-                if e[p] is None and p in e["reasons"]:
-                    key = e["reasons"][p].split(":")[0][:90]
-                    why[key] = why.get(key, 0) + 1
-            width = np.array([e["intervals"][p][1] - e["intervals"][p][0] for _, e in ret])
-            err = np.array([e[p] - d["true"][p] for d, e in ret])
-            cov = sum(1 for d, e in ret if e["intervals"][p][0] <= d["true"][p] <= e["intervals"][p][1])
-            cells.append(CoverageCell(
-                set_name, method, p, len(ests), len(ests) - len(ok), len(ret), sum(why.values()),
-                cov, float(width.mean()) if width.size else None,
-                float(np.median(width)) if width.size else None,
-                float(np.sqrt(np.mean(err**2))) if err.size else None, why))
+    for m in METHODS:
+        ests = _estimates(docs, m.name)
+        if ests:
+            cells += [_cell(set_name, m.name, p, ests) for p in m.returns]
     return cells
 
 
@@ -336,9 +326,9 @@ def coverage_table(cells: Sequence[CoverageCell]) -> str:
     return "\n".join(L)
 
 
-def run_study(out: str | os.PathLike, *, calibrate: bool = False, workers: int | None = None,
-              scheduler: str | None = None, progress: bool = True,
-              sets: Sequence[str] | None = None, command: str | None = None,
+def run_study(out: str | os.PathLike, *, calibrate: bool = False,
+              compute: ComputeOptions = ComputeOptions(), sets: Sequence[str] | None = None,
+              command: str | None = None,
               say: Callable[[str], None] = print) -> list[CoverageCell]:
     """``calibrate``: run the calibration sets and fit the calibration files; then (always)
     run the test sets and return their coverage cells."""
@@ -346,16 +336,15 @@ def run_study(out: str | os.PathLike, *, calibrate: bool = False, workers: int |
     names = list(sets) if sets else [n for n, s in SETS.items()
                                      if calibrate or s.role == "test"]
     cells: list[CoverageCell] = []
-    with contextlib.ExitStack() as stack:
-        client = None if workers == 0 else stack.enter_context(dask_client(workers, scheduler))
+    with compute.client() as client:
         if calibrate:
             for n in names:
                 if SETS[n].role == "calibration":
-                    run_set(SETS[n], out, client=client, workers=workers, progress=progress)
+                    run_set(SETS[n], out, client=client, compute=compute)
             fit_calibrations(out, command, say, [n for n in names if SETS[n].role == "calibration"])
         for n in names:
             if SETS[n].role == "test":
-                docs = run_set(SETS[n], out, client=client, workers=workers, progress=progress)
+                docs = run_set(SETS[n], out, client=client, compute=compute)
                 cells += coverage_cells(docs, n)
     (out / "coverage.json").write_text(json.dumps(
         {"command": command, "calibration_digest": calibration_digest(),

@@ -5,12 +5,10 @@ rig data (``estimate DATA --well WELL.toml``).
 estimator on the continuous pieces of a rig file (:class:`harness.rig_data.RigData`), each
 method on what it can use:
 
-- ``rdf``: every piece it can estimate from; mu_k is the mean of the pieces' estimates
-  weighted by their kinematic samples, which is the least-squares fit over all of them at once
-  (tau_hat(t, L) = a(t) + mu_k*b with b the same constant, -C, in every piece); omega_c and the
-  diagnostics come from the piece with the most kinematic samples;
-- ``observer`` and ``ml``: the longest piece (a dynamic observer and a spectrum both need one
-  unbroken record).
+- a method that pools pieces (its descriptor's ``pool``, :mod:`estimators.methods`: the RDF,
+  :mod:`estimators.rdf.pool`): every piece it can estimate from, pooled;
+- the others: the longest piece (a dynamic observer and a spectrum both need one unbroken
+  record).
 """
 
 from __future__ import annotations
@@ -23,7 +21,8 @@ from harness.rig_data import RigData
 from harness.units import KNM, RPM
 from harness.well_file import WellFile
 
-from estimators import EstimationError, FrictionEstimate, get_estimator
+from estimators import EstimationError, FrictionEstimate
+from estimators.methods import Method, method
 
 
 def describe_well(wf: WellFile) -> list[str]:
@@ -111,60 +110,39 @@ def _span(rig: RigData, k: int) -> str:
     return f"piece {k + 1} ({d['start_s']:.1f}-{d['end_s']:.1f} s)"
 
 
-def estimate_rig_data(rig: RigData, method: str, *, ml_model: Any = None) -> FieldEstimate:
-    """Estimate friction from the pieces of a rig file (module docstring).
-
-    Raises
-    ------
-    EstimationError
-        When no piece allows an estimate; the message names the piece and the cause.
-    """
-    fn = get_estimator(method)
+def _longest_piece(rig: RigData, m: Method, config: Any) -> FieldEstimate:
+    """A method that needs one unbroken record on the longest piece."""
     longest = max(range(len(rig.segments)), key=lambda k: rig.segments[k].time.size)
     n = len(rig.segments)
-    if method != "rdf":
-        rec = rig.segments[longest]
-        try:
-            est = fn(rec, ml_model) if method == "ml" else fn(rec)
-        except EstimationError as exc:
-            where = f"{_span(rig, longest)}, the longest of {n}: " if n > 1 else ""
-            raise EstimationError(f"{where}{exc}") from None
-        how = (f"the longest continuous piece, {_span(rig, longest)}, of {n}" if n > 1
-               else "the whole record (one continuous piece)")
-        skipped = {k: "the method needs one unbroken record: it uses the longest piece"
-                   for k in range(n) if k != longest}
-        return FieldEstimate(est, [longest], how, skipped, longest)
+    try:
+        est = m.run(rig.segments[longest], config)
+    except EstimationError as exc:
+        where = f"{_span(rig, longest)}, the longest of {n}: " if n > 1 else ""
+        raise EstimationError(f"{where}{exc}") from None
+    how = (f"the longest continuous piece, {_span(rig, longest)}, of {n}" if n > 1
+           else "the whole record (one continuous piece)")
+    skipped = {k: "the method needs one unbroken record: it uses the longest piece"
+               for k in range(n) if k != longest}
+    return FieldEstimate(est, [longest], how, skipped, longest)
+
+
+def _pooled_pieces(rig: RigData, m: Method, config: Any) -> FieldEstimate:
+    """A method that pools pieces (:attr:`estimators.methods.Method.pool`) on every piece it
+    can estimate from."""
+    n = len(rig.segments)
     results: dict[int, FrictionEstimate] = {}
     skipped = {}
     for k, rec in enumerate(rig.segments):
         try:
-            results[k] = fn(rec)
+            results[k] = m.run(rec, config)
         except EstimationError as exc:
             skipped[k] = str(exc)
     if not results:
+        longest = max(range(n), key=lambda k: rig.segments[k].time.size)
         raise EstimationError(f"{_span(rig, longest)}" + (f", the longest of {n}" if n > 1 else "")
                               + f": {skipped[longest]}")
-    weights = {k: int(e.diagnostics["samples_used"]) for k, e in results.items()}
+    est, weights = m.pooled(results)
     best = max(weights, key=lambda k: weights[k])
-    mu_k = sum(weights[k] * float(results[k].mu_k) for k in results) / sum(weights.values())
-    main = results[best]
-    # the weighted mean of the pieces' intervals: it holds mu_k whenever every piece's does
-    # (conservative: the pieces' noise is independent, their mean more accurate than each)
-    total = sum(weights.values())
-    mu_k_interval = tuple(sum(weights[k] * results[k].intervals["mu_k"][i] for k in results)
-                          / total for i in (0, 1))
-    intervals = {"mu_k": mu_k_interval}
-    if main.omega_c is not None:
-        intervals["omega_c"] = main.intervals["omega_c"]
-    est = FrictionEstimate(method="rdf", mu_s=None, mu_k=mu_k, omega_c=main.omega_c,
-                           runtime=sum(e.runtime for e in results.values()),
-                           intervals=intervals, reasons=dict(main.reasons),
-                           level=main.level,
-                           diagnostics={**main.diagnostics, "pieces": {
-                               k: {"mu_k": results[k].mu_k,
-                                   "mu_k_interval": results[k].intervals["mu_k"],
-                                   "samples_used": weights[k]}
-                               for k in results}})
     if len(results) == 1:
         how = (f"{_span(rig, best)}" + (f" of {n}" if n > 1 else " (the whole record)"))
     else:
@@ -176,4 +154,32 @@ def estimate_rig_data(rig: RigData, method: str, *, ml_model: Any = None) -> Fie
     return FieldEstimate(est, sorted(results), how, skipped, replay)
 
 
-__all__ = ["FieldEstimate", "describe_well", "estimate_rig_data"]
+def estimate_rig_data(rig: RigData, name: str, *, ml_model: Any = None,
+                      config: Any = None) -> FieldEstimate:
+    """Estimate friction from the pieces of a rig file with method ``name`` (module
+    docstring): ``config`` (default: the method's, with ``ml_model`` as its network when it
+    takes one).
+
+    Raises
+    ------
+    EstimationError
+        When no piece allows an estimate; the message names the piece and the cause.
+    """
+    m = method(name)
+    cfg = config if config is not None else m.setup(network=ml_model)
+    return (_pooled_pieces if m.pool is not None else _longest_piece)(rig, m, cfg)
+
+
+def estimate_document(est: FrictionEstimate, *, network: Any = None, fit: Any = None,
+                      **context: Any) -> dict[str, Any]:
+    """The JSON object of ``estimate --json``: the estimate's scalar part, then ``context``
+    (for rig data: the well, the data's report, the pieces used), the fit's report (None
+    without ``--plot``) and the network used."""
+    row: dict[str, Any] = {**est.as_dict(), **context,
+                           "fit": None if fit is None else fit.as_dict()}
+    if network is not None:
+        row["ml_model"] = str(network)
+    return row
+
+
+__all__ = ["FieldEstimate", "describe_well", "estimate_document", "estimate_rig_data"]

@@ -245,6 +245,30 @@ def _verdict(r: Mapping[str, float], compared: str) -> tuple[str, str]:
                      f"friction is wrong")
 
 
+def fit_estimate(record: Record, est: Any, assumed_mu_s: float | None, png: str | Path,
+                 title: str) -> FitReport:
+    """Replay ``record``'s well with an estimate (mu_s from ``assumed_mu_s``, a well file's,
+    when the method estimates none), write the figure to ``png``; the report, its
+    ``settings["mu_s_source"]`` saying where mu_s came from.
+
+    Raises
+    ------
+    ValueError
+        When there is no mu_s to replay with, or the replay cannot run.
+    """
+    mu_s, source = est.mu_s, "estimated"
+    if mu_s is None and assumed_mu_s is not None:
+        mu_s, source = assumed_mu_s, "assumed in the well file"
+    if mu_s is None:
+        raise ValueError(f"the {est.method} estimates no mu_s and the replay needs one: give "
+                         "friction.mu_s (an assumed value) in the well file, or use --method "
+                         "observer")
+    fit = replay(record, {"mu_s": mu_s, "mu_k": est.mu_k})
+    fit.settings["mu_s_source"] = source
+    plot_fit(fit, png, title=title)
+    return fit
+
+
 def plot_fit(report: FitReport, path: str | Path, title: str = "", window: float = 60.0) -> Path:
     """The fit as a PNG: speed and compared torque (replayed over measured, the first
     ``window`` seconds), the torque spectra, the verdict in the title."""

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from estimators.ml.model_io import MODELS_DIR, save_model
+from harness.cluster import ComputeOptions
 from estimators.ml.network import Architecture, TrainConfig, TrainedNetwork
 from estimators.ml.training import train_model
 
@@ -68,7 +69,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--ship", action="store_true",
                     help=f"copy the model to {MODELS_DIR / SHIPPED}")
     args = ap.parse_args(argv)
-    ds = generate(HYBRID_DATASET, args.out / "dataset", progress=False)
+    ds = generate(HYBRID_DATASET, args.out / "dataset",
+                  compute=ComputeOptions(workers=2, progress=False))
     print(f"dataset: {ds.counts}")
     model = train(ds)
     stem = args.out / "models" / SHIPPED

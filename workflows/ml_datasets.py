@@ -36,6 +36,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
+from harness.cluster import ComputeOptions
 from harness.campaign import CampaignSpec, run_campaign
 from harness.campaign_folder import CampaignFolder
 from harness.noise import add_noise
@@ -291,18 +292,18 @@ def features_of_run(record: Record, truth: GroundTruth, spec: DatasetSpec, index
     return record_features(noisy).as_array(), seed
 
 
-def generate(spec: DatasetSpec, out_dir: str | os.PathLike, *, workers: int | None = 2,
-             progress: bool = True) -> Dataset:
+def generate(spec: DatasetSpec, out_dir: str | os.PathLike, *,
+             compute: ComputeOptions = ComputeOptions(workers=2)) -> Dataset:
     """Simulate the dataset's points (resuming) and build its feature table.
 
     Writes ``out_dir/`` (the campaign: spec.json, runs/, failed/, summary.json),
     ``out_dir/features.npz`` and ``out_dir/dataset.json`` (spec, counts, provenance).
-    ``workers`` 0 runs serially in this process.
+    ``compute`` says where the campaign runs (``workers=0``: serially in this process).
     """
     out = Path(out_dir)
     camp = spec.campaign()
     t0 = time.perf_counter()
-    summary = run_campaign(camp, out, workers=workers, serial=workers == 0, progress=progress)
+    summary = run_campaign(camp, out, compute=compute)
     sim_time = time.perf_counter() - t0
     ds = build_table(spec, out)
     # wall time of the simulations, summed over the sessions that simulated runs

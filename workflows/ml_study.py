@@ -30,6 +30,7 @@ import numpy as np
 from . import cases as _cases
 from harness.campaign import CampaignSpec, run_campaign
 from harness.campaign_folder import CampaignFolder
+from harness.cluster import ComputeOptions
 from harness.plots import save_figure
 from harness.record import to_json
 
@@ -57,8 +58,9 @@ class StudyConfig:
     ----------
     out : Path
         Output folder.
-    workers : int
-        dask worker processes for the campaigns (0: serial).
+    compute : ComputeOptions
+        Where the campaigns run (default two local dask workers; ``workers=0``: serial) and
+        whether they show progress.
     scale : float
         Fraction of the paper's dataset sizes (1.0 = DS1/DS2 1000 points, TS 125); a smaller
         value gives a quick, less accurate study (into another folder).
@@ -75,14 +77,13 @@ class StudyConfig:
     """
 
     out: Path
-    workers: int = 2
+    compute: ComputeOptions = ComputeOptions(workers=2)
     scale: float = 1.0
     config: TrainConfig = field(default_factory=TrainConfig)
     k: int = 5
     retrain: bool = False
     ship: bool = False
     n_case_runs: int = N_CASE_RUNS
-    progress: bool = True
 
 
 def _say(msg: str) -> None:
@@ -111,7 +112,7 @@ def train_or_load(name: str, ds: Dataset, cfg: StudyConfig) -> TrainedNetwork:
             "table_sha256": table_sha}
     model = train_model(ds.table.X, ds.table.y, config=cfg.config, k=cfg.k,
                         groups=ds.table.run_ids, provenance=prov,
-                        progress=(lambda m: _say(f"  {name} {m}")) if cfg.progress else None)
+                        progress=(lambda m: _say(f"  {name} {m}")) if cfg.compute.progress else None)
     model.info["name"] = name
     save_model(model, stem)
     _say(f"{name}: chosen {model.architecture.label()} (CV {model.info['cv_time_s']:.0f} s)")
@@ -226,7 +227,7 @@ def run_study(cfg: StudyConfig, say: Callable[[str], None] = _say) -> dict[str, 
     for key in ("ds1", "ds2", "ts", "case_depth"):
         t0 = time.perf_counter()
         say(f"dataset {specs[key].name}: {specs[key].n} points")
-        data[key] = generate(specs[key], out / key, workers=cfg.workers, progress=cfg.progress)
+        data[key] = generate(specs[key], out / key, compute=cfg.compute)
         gen_time[key] = time.perf_counter() - t0
         say(f"  {asdict(data[key].counts)}")
 

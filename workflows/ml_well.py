@@ -70,7 +70,7 @@ def run_well_study(cfg: StudyConfig, well: WellFile,
     data = {}
     for key, spec in specs.items():
         say(f"dataset {spec.name}: {spec.n} points on {well.name}")
-        data[key] = generate(spec, out / key, workers=cfg.workers, progress=cfg.progress)
+        data[key] = generate(spec, out / key, compute=cfg.compute)
         say(f"  {asdict(data[key].counts)}")
     model = train_or_load("nn_well", data["train"], replace(cfg, out=out))
     scores = split_metrics(model, data["test"])["all"]

@@ -17,7 +17,9 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .cases import HYBRID_CANDIDATES, METHOD_NAMES, PARAMETERS, TABLE_ROWS, case as get_case
+from estimators.methods import METHODS, row_source
+
+from .cases import METHOD_NAMES, PARAMETERS, TABLE_ROWS, case as get_case
 
 Doc = dict[str, Any]
 TABLE_TITLES = {"1": "Table II", "2": "Table III"}
@@ -132,7 +134,7 @@ def _case_tables(doc: Doc, c: str) -> list[str]:
         rt = "-" if ms["runtime_mean"] is None else (
             f"{ms['runtime_mean']:.3f} / {ms['runtime_median']:.3f} / {ms['runtime_max']:.3f}")
         extra = ""
-        if m == "rdf" and ms.get("omega_c_identified") is not None:
+        if ms.get("omega_c_identified") is not None:
             extra = f" (omega_c identified in {ms['omega_c_identified']} of {ms['n_ok']})"
         L.append(f"| {METHOD_NAMES[m]}{extra} | {ms['n_ok']} | {ms['n_failed']} | {rt} |")
     errors = [(m, e) for m in methods for e in cs["methods"][m]["errors"]]
@@ -187,20 +189,9 @@ def render_report(doc: Doc, figures: Sequence[Path] = (), out: Path | None = Non
          "systematic at this point is within the interval or not for nearly every run alike. "
          "The paper's bias is its mean minus the same true value. \"better\": |bias| and std "
          "below the paper's. Runtime per estimate: the estimator's own timing on a worker.", ""]
-    if "hybrid" in cfg["methods"]:
-        L += ["The **hybrid** (paper VI-D, docs/hybrid.md) gets the long record: mu_k is the RDF's on "
-              f"its first {cfg['short_duration']:g} s, fixed into three mu_s sources whose rows are "
-              "shown too: a replay of the first 20 s by the plant model under the record's own "
-              "controller and set-point, from rest (least squares on mu_s), the observer with law "
-              "(13) off at that mu_k (its start-up stage scanning mu_s alone) and a network "
-              "trained for mu_s with mu_k given (on the same first seconds). mu_s is the replay's "
-              "where it reproduces the record (decisive), else the others' combination by "
-              "intervals.", ""]
-    if "baseline" in cfg["methods"]:
-        L += ["The **industry baseline** (docs/baseline.md) gets the short record: one friction "
-              "factor from the mean surface torque after the start-up with the soft-string normal "
-              "force of the well, returned as mu_k (no mu_s). The plant's normal force is the "
-              "gravity model, so the baseline's bias here is mostly that model's difference.", ""]
+    for m in METHODS:
+        if m.name in cfg["methods"] and m.about:
+            L += [m.about.format(**cfg), ""]
     snrs = {c: cs["snr_db_empirical"] for c, cs in doc["cases"].items()}
     parts = []
     for c, s in snrs.items():
@@ -392,12 +383,13 @@ def scatter_figure(doc: Doc, run_docs: dict[str, list[Doc]], path: Path) -> Path
 
 def _values(run_docs: Sequence[Doc], row: str, p: str) -> list[float]:
     """Every run's estimate of ``p`` by a table row (a method or a hybrid candidate)."""
-    source = HYBRID_CANDIDATES.get(row)
-    if source is None:
+    owner = row_source(row)
+    if owner is None:
         return [d["estimates"][row][p] for d in run_docs
                 if d["estimates"].get(row, {}).get("ok") and d["estimates"][row][p] is not None]
-    return [x["value"] for d in run_docs if d["estimates"].get("hybrid", {}).get("ok")
-            for x in d["estimates"]["hybrid"]["diagnostics"].get("candidates", [])
+    m, source = owner
+    return [x["value"] for d in run_docs if d["estimates"].get(m, {}).get("ok")
+            for x in d["estimates"][m]["diagnostics"].get("candidates", [])
             if x["source"] == source and x["value"] is not None and p == "mu_s"]
 
 
@@ -438,6 +430,29 @@ def methods_figure(doc: Doc, run_docs: dict[str, list[Doc]], path: Path) -> Path
     return save_figure(fig, path)
 
 
+def _observer_figures(doc: Doc, run_docs: dict[str, list[Doc]], figdir: Path,
+                      say: Callable[[str], None]) -> list[Path]:
+    p = observer_convergence_figure(doc, run_docs, figdir / "observer_convergence.png")
+    return [] if p is None else [p]
+
+
+def _rdf_figures(doc: Doc, run_docs: dict[str, list[Doc]], figdir: Path,
+                 say: Callable[[str], None]) -> list[Path]:
+    figs = []
+    for c in doc["cases"]:
+        p = rdf_search_figure(doc, c, figdir / f"rdf_omega_c_search_case-{c}.png",
+                              run_docs.get(c, []), say)
+        if p is not None:
+            figs.append(p)
+    return figs
+
+
+#: The figures about one method's runs, drawn when the comparison ran it.
+METHOD_FIGURES: dict[str, Callable[[Doc, dict[str, list[Doc]], Path, Callable[[str], None]],
+                                   list[Path]]] = {"observer": _observer_figures,
+                                                   "rdf": _rdf_figures}
+
+
 def write_report(doc: Doc, run_docs: dict[str, list[Doc]], out: Path,
                  say: Callable[[str], None] | None = None) -> tuple[Path, list[Path]]:
     """Write ``out/figures/*.png`` and ``out/report.md``; returns (report, figures)."""
@@ -448,19 +463,14 @@ def write_report(doc: Doc, run_docs: dict[str, list[Doc]], out: Path,
     for c in doc["cases"]:
         figs.append(timeseries_figure(c, cfg["short_duration"], cfg["sample_rate"],
                                       figdir / f"timeseries_case-{c}.png"))
-    p = observer_convergence_figure(doc, run_docs, figdir / "observer_convergence.png")
-    if p is not None:
-        figs.append(p)
-    if "rdf" in cfg["methods"]:
-        for c in doc["cases"]:
-            p = rdf_search_figure(doc, c, figdir / f"rdf_omega_c_search_case-{c}.png",
-                                  run_docs.get(c, []), say)
-            if p is not None:
-                figs.append(p)
+    for m in METHODS:
+        if m.name in cfg["methods"] and m.name in METHOD_FIGURES:
+            figs += METHOD_FIGURES[m.name](doc, run_docs, figdir, say)
     p = scatter_figure(doc, run_docs, figdir / "estimates_scatter.png")
     if p is not None:
         figs.append(p)
-    if "hybrid" in cfg["methods"] or "baseline" in cfg["methods"]:
+    if any(not m.paper for m in METHODS if m.name in cfg["methods"]):
+        # the paper's three have the scatter; the others need a figure of every method's runs
         p = methods_figure(doc, run_docs, figdir / "estimates_by_method.png")
         if p is not None:
             figs.append(p)

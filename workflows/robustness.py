@@ -18,7 +18,6 @@ records from the plant's, so the study runs on dask and resumes from its folder.
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
 from dataclasses import dataclass, field, replace
@@ -29,13 +28,15 @@ import numpy as np
 
 from harness.campaign import CampaignSpec, RunSpec, run_campaign
 from harness.campaign_folder import CampaignFolder
-from harness.cluster import ShippedFile, dask_client, local_group
+from harness.cluster import ComputeOptions
 from harness.noise import NoiseSpec, add_noise
 from harness.record import GroundTruth, Record
 from harness.simulation import simulate
 
 from .cases import OBSERVER_DURATION, SAMPLE_RATE, SHORT_DURATION, SNR_DB, case as get_case
-from .compare import estimate_one, model_files
+from estimators.methods import PAPER_METHODS, method
+
+from .method_runs import ShippedSetup
 
 #: (method, parameter) columns of the table.
 COLUMNS = (("observer", "mu_s"), ("observer", "mu_k"), ("rdf", "mu_k"), ("ml", "mu_s"),
@@ -218,7 +219,7 @@ class RobustnessRun:
     """The worker-side work of one (mismatch, seed)."""
 
     mismatch: Mismatch
-    ml_files: tuple[ShippedFile, ...]
+    setups: tuple[ShippedSetup, ...]
 
     def __call__(self, run: RunSpec, record: Record, truth: GroundTruth) -> dict[str, Any]:
         from estimators.sensor import TorqueCorrection, correct_torque, torque_zero
@@ -239,23 +240,21 @@ class RobustnessRun:
                 if z is not None:
                     noisy = correct_torque(noisy, TorqueCorrection.from_zero(z))
             recs[name] = noisy
-        model = local_group(self.ml_files) / Path(self.ml_files[0].name).stem
-        est = {"observer": estimate_one("observer", recs["long"]),
-               "rdf": estimate_one("rdf", recs["short"]),
-               "ml": estimate_one("ml", recs["short"], model)}
+        est = {s.method: s.document(recs[method(s.method).record]).to_dict()
+               for s in self.setups}
         return {"mismatch": m.name, "seed": run.seed, "estimates": est}
 
 
 def run_mismatch(m: Mismatch, out: Path, seeds: Sequence[int], client: Any = None,
-                 workers: int | None = None, progress: bool = True) -> list[dict[str, Any]]:
+                 compute: ComputeOptions = ComputeOptions()) -> list[dict[str, Any]]:
     from estimators.ml.estimator import CASE_DEPTH_MODEL
 
     spec = m.spec(seeds)
     folder = out / m.name.replace(" ", "-").replace(",", "")
-    run_campaign(spec, folder, client=client, workers=workers,
-                 serial=client is None and workers == 0, progress=progress,
-                 process=RobustnessRun(m, model_files(CASE_DEPTH_MODEL)), seeds_per_batch=1,
-                 batch_size=1, force=True)
+    setups = tuple(ShippedSetup.make(name, method(name).setup(network=CASE_DEPTH_MODEL))
+                   for name in PAPER_METHODS)
+    run_campaign(spec, folder, client=client, process=RobustnessRun(m, setups),
+                 seeds_per_batch=1, compute=replace(compute, batch_size=1, force=True))
     return list(CampaignFolder(folder).documents([r.id for r in spec.runs()]))
 
 
@@ -326,18 +325,17 @@ def advice() -> str:
     return "\n".join(f"- **{m.name}** ({m.size}): {m.advice}" for m in MISMATCHES if m.advice)
 
 
-def run_study(out: str | os.PathLike, seeds: Sequence[int], *, workers: int | None = None,
-              scheduler: str | None = None, names: Sequence[str] | None = None,
-              progress: bool = True) -> dict[str, list[dict[str, Any]]]:
+def run_study(out: str | os.PathLike, seeds: Sequence[int], *,
+              compute: ComputeOptions = ComputeOptions(),
+              names: Sequence[str] | None = None) -> dict[str, list[dict[str, Any]]]:
     out = Path(out)
     chosen = [BY_NAME[n] for n in names] if names else list(MISMATCHES)
     need = {m.name for m in chosen} | {m.baseline for m in chosen}
     results: dict[str, list[dict[str, Any]]] = {}
-    with contextlib.ExitStack() as stack:
-        client = None if workers == 0 else stack.enter_context(dask_client(workers, scheduler))
+    with compute.client() as client:
         for m in MISMATCHES:
             if m.name in need:
-                results[m.name] = run_mismatch(m, out, seeds, client, workers, progress)
+                results[m.name] = run_mismatch(m, out, seeds, client, compute)
     return results
 
 

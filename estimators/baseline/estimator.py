@@ -120,8 +120,12 @@ def estimate(record: Record, config: BaselineConfig | None = None) -> FrictionEs
     start, end = cfg.window or (startup_end(t, w, cfg.settle), float(t[-1]))
     sel = (t >= start) & (t <= end)
     if sel.sum() < 2 or not end > start:
-        raise EstimationError(f"the averaging window {start:.1f}-{end:.1f} s holds no samples "
-                              f"(record {t[0]:.1f}-{t[-1]:.1f} s)")
+        why = ("" if cfg.window else
+               f"the record lasts {t[-1] - t[0]:g} s; the baseline needs at least the start-up "
+               f"and {cfg.settle:g} s of settling ({start - t[0]:.1f} s here) and a window after "
+               "them: ")
+        raise EstimationError(f"{why}the averaging window {start:.1f}-{end:.1f} s holds no "
+                              f"samples (record {t[0]:.1f}-{t[-1]:.1f} s)")
     omega_mean = float(w[sel].mean())
     if not omega_mean > 0.0:
         raise EstimationError(f"the string does not rotate in the window (mean omega_td "

@@ -20,9 +20,10 @@ from __future__ import annotations
 
 import os
 import time
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -34,7 +35,7 @@ from ..regime import torque_oscillation
 from ..sensor import torque_zero
 from .domain import model_domain
 from .features import FEATURE_DEFINITION, FEATURE_NAMES, RecordFeatures, record_features
-from .model_io import MODELS_DIR, load_model
+from .model_io import MODELS_DIR, SHIPPED_NAME, load_model, model_stem
 from .network import TrainedNetwork
 
 #: The shipped model for the reference well (Well B, depth 1700-2870 m).
@@ -70,8 +71,25 @@ def calibration_of(net: TrainedNetwork) -> IntervalCalibration:
         "quantiles of its cross-validation")
 
 
-#: The stem of the model a folder holds (``ml-study --well WELL --out DIR --ship``: DIR/model).
-SHIPPED_NAME = "model"
+def network_files(model: str | os.PathLike | None = None) -> tuple[Path, ...]:
+    """The files of a network (default :data:`DEFAULT_MODEL`) that must sit side by side:
+    its .npz, its .json and, when there, its interval calibration."""
+    stem = model_stem(model if model is not None else DEFAULT_MODEL)
+    files = [stem.with_suffix(".npz"), stem.with_suffix(".json")]
+    sidecar = stem.with_name(stem.name + CALIBRATION_SUFFIX)
+    return tuple(files + ([sidecar] if sidecar.is_file() else []))
+
+
+def calibration_path(config: "MlConfig | None" = None) -> Path:
+    """Where the network of ``config`` reads its interval calibration (beside it)."""
+    model = config.model if config is not None else None
+    stem = model_stem(model if model is not None else DEFAULT_MODEL)
+    return stem.with_name(stem.name + CALIBRATION_SUFFIX)
+
+
+def calibration_scale(diagnostics: Mapping[str, Any], name: str) -> float:
+    """The network's intervals have one width everywhere: scale 1."""
+    return 1.0
 
 
 @lru_cache(maxsize=8)
@@ -88,10 +106,7 @@ def get_model(model: TrainedNetwork | str | os.PathLike | None = None) -> Traine
     """
     if isinstance(model, TrainedNetwork):
         return model
-    stem = Path(model) if model is not None else DEFAULT_MODEL
-    if stem.is_dir():
-        stem = stem / SHIPPED_NAME
-    stem = stem.with_suffix("") if stem.suffix in (".npz", ".json") else stem
+    stem = model_stem(model if model is not None else DEFAULT_MODEL)
     js = stem.with_suffix(".json")
     if not js.is_file():
         raise FileNotFoundError(
@@ -151,7 +166,24 @@ def checked_features(record: Any, net: TrainedNetwork,
     return feats, x, outside
 
 
-def estimate(record: Any, model: TrainedNetwork | str | os.PathLike | None = None,
+@dataclass(frozen=True)
+class MlConfig:
+    """How :func:`estimate` runs.
+
+    Attributes
+    ----------
+    model : TrainedNetwork or path, optional
+        The network (a stem, either file, or a folder from ``ml-study --well ... --ship``:
+        :func:`~estimators.ml.model_io.model_stem`); default :data:`DEFAULT_MODEL`.
+    calibration : IntervalCalibration, optional
+        The intervals' calibration; default :func:`calibration_of` the network.
+    """
+
+    model: TrainedNetwork | str | os.PathLike | None = None
+    calibration: IntervalCalibration | None = None
+
+
+def estimate(record: Any, config: MlConfig | TrainedNetwork | str | os.PathLike | None = None,
              calibration: IntervalCalibration | None = None) -> FrictionEstimate:
     """Estimate mu_s and mu_k of a record from the spectrum of its motor torque.
 
@@ -160,10 +192,9 @@ def estimate(record: Any, model: TrainedNetwork | str | os.PathLike | None = Non
     record : harness.record.Record
         Measured tau_m [N*m] (noisy is fine; 120 s from rest at 100 Hz like the training data)
         and the record's well metadata (``bitDepth``, survey, string sections).
-    model : TrainedNetwork or path, optional
-        The network; default :data:`DEFAULT_MODEL`.
-    calibration : IntervalCalibration, optional
-        The intervals' calibration; default :func:`calibration_of` the network.
+    config : MlConfig, optional
+        The network and the calibration. (Older callers pass the network itself, or a path,
+        and ``calibration`` beside it: ``estimate(record, model, calibration)`` still works.)
 
     Returns
     -------
@@ -189,7 +220,8 @@ def estimate(record: Any, model: TrainedNetwork | str | os.PathLike | None = Non
         network's training domain: a network knows only the well it was trained on.
     """
     t0 = time.perf_counter()
-    net = get_model(model)
+    cfg = config if isinstance(config, MlConfig) else MlConfig(config, calibration)
+    net = get_model(cfg.model)
     if net.given or tuple(net.targets) != ("mu_s", "mu_k"):
         raise EstimationError(
             f"the network {net.info.get('model_path', '(in memory)')} predicts "
@@ -198,7 +230,7 @@ def estimate(record: Any, model: TrainedNetwork | str | os.PathLike | None = Non
             "given mu_k is the hybrid estimator's, get_estimator('hybrid'))")
     feats, x, outside = checked_features(record, net)
     domain = model_domain(net.info)
-    cal = calibration if calibration is not None else calibration_of(net)
+    cal = cfg.calibration if cfg.calibration is not None else calibration_of(net)
     try:
         mu_s, mu_k = (float(v) for v in net.predict(x)[0])
     except ValueError as exc:

@@ -38,9 +38,21 @@ MODEL_FORMAT = "ml-model/1"
 MODELS_DIR = Path(__file__).resolve().parent / "models"
 
 
+#: The stem of the model a folder holds (``ml-study --well WELL --out DIR --ship``: DIR/model).
+SHIPPED_NAME = "model"
+
+
 def _stem(path: str | os.PathLike) -> Path:
     p = Path(path)
     return p.with_suffix("") if p.suffix in (".npz", ".json") else p
+
+
+def model_stem(path: str | os.PathLike) -> Path:
+    """The stem of a model named by ``path``: a stem (``DIR/nn`` for ``DIR/nn.json`` and
+    ``DIR/nn.npz``), either file, or a folder holding one model as ``model.json``/``model.npz``
+    (what ``ml-study --well ... --ship`` writes). The one rule every caller uses."""
+    p = Path(path)
+    return _stem(p / SHIPPED_NAME if p.is_dir() else p)
 
 
 def save_model(model: TrainedNetwork, path: str | os.PathLike) -> tuple[Path, Path]:

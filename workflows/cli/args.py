@@ -12,6 +12,8 @@ import math
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
+from harness.cluster import ComputeOptions
+
 #: Most samples one simulated record may hold (about 1 GB for the simulate command's outputs).
 MAX_SAMPLES = 20_000_000
 
@@ -140,22 +142,35 @@ def add_resume_options(p: argparse.ArgumentParser, force_help: str) -> None:
     p.add_argument("--force", action="store_true", help=force_help)
 
 
-def check_cluster_options(args: argparse.Namespace) -> None:
-    """--workers and --scheduler exclude each other."""
-    refuse_unless(args.scheduler is None or args.workers is None,
-                  f"--workers {args.workers} and --scheduler {args.scheduler}: give one (the "
+def compute_options(args: argparse.Namespace, default_workers: int | None = None) -> ComputeOptions:
+    """The one :class:`~harness.cluster.ComputeOptions` of a command, from the cluster, resume
+    and batch options it has, checked."""
+    scheduler = getattr(args, "scheduler", None)
+    workers = args.workers
+    refuse_unless(scheduler is None or workers is None,
+                  f"--workers {workers} and --scheduler {scheduler}: give one (the "
                   "scheduler's workers do the work)")
+    if workers is None and scheduler is None:
+        workers = default_workers
+    return ComputeOptions(workers=workers, scheduler=scheduler,
+                          progress=not getattr(args, "no_progress", False),
+                          retry_failed=getattr(args, "retry_failed", False),
+                          force=getattr(args, "force", False),
+                          batch_size=getattr(args, "batch_size", None))
 
 
-def parse_assignments(items: Sequence[str], option: str = "--set") -> dict[str, str]:
-    """``["mu_s=0.45", "surveyFile=a.csv"]`` -> ``{"mu_s": "0.45", ...}`` (texts; the FMU's
-    types and limits are applied by :func:`harness.start_values.check_start_values`)."""
+def parse_assignments(items: Sequence[str], option: str = "--set", example: str = "mu_s=0.45",
+                      key: str = "NAME") -> dict[str, str]:
+    """The ``KEY=VALUE`` items of a repeatable option (``--set``, ``--column``, ``--unit``):
+    ``["mu_s=0.45", "surveyFile=a.csv"]`` -> ``{"mu_s": "0.45", ...}``, names and values
+    stripped, each name once, no empty value. Texts: the FMU's types and limits are applied by
+    :func:`harness.start_values.check_start_values`, a rig file's columns and units by
+    :mod:`harness.rig_data`."""
     out: dict[str, str] = {}
     for item in items:
-        name, sep, text = item.partition("=")
-        name = name.strip()
-        refuse_unless(bool(sep and name), f"{option} {item!r}: expected NAME=VALUE, e.g. "
-                                          "--set mu_s=0.45")
+        name, sep, text = (x.strip() for x in item.partition("="))
+        refuse_unless(bool(sep and name and text), f"{option} {item!r}: expected {key}=VALUE, "
+                                                   f"e.g. {option} {example}")
         refuse_unless(name not in out, f"{option} {name} is given twice ({out.get(name)!r} "
                                        f"and {text!r})")
         out[name] = text
@@ -163,6 +178,7 @@ def parse_assignments(items: Sequence[str], option: str = "--set") -> dict[str, 
 
 
 __all__ = ["CliError", "MAX_SAMPLES", "OneLineParser", "add_cluster_options",
-           "add_resume_options", "check_cluster_options", "existing_file", "finite_float",
+           "add_resume_options", "compute_options", "existing_file",
+           "finite_float",
            "int_at_least", "nonnegative_int", "parse_assignments", "positive_float",
            "positive_int", "refuse_unless", "scheduler_address", "whole_steps"]

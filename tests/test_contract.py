@@ -1,0 +1,189 @@
+"""The estimator contract, over every method of :data:`estimators.methods.METHODS`.
+
+A method is covered by being listed: each test here is parametrised over the list. The
+contract (estimators/base.py): a record the method cannot use raises EstimationError naming
+the real cause (a NaN with its time, a gap with where, time going back, a missing parameter
+by name, a record too short with the minimum, another well where the method knows one); on a
+usable record every returned parameter has a finite 90% interval holding its value, every
+parameter the method estimates but does not return has a reason, and nothing it does not
+estimate is returned. ``test_the_contract_catches_a_number_without_an_interval`` adds a
+throwaway method to the list that breaks the contract and shows the suite failing for it.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+import pytest
+
+import harness
+import estimators.methods as methods_module
+from estimators import EstimationError, FrictionEstimate
+from estimators.base import PARAMETERS
+from estimators.methods import METHODS, Method
+from harness.simulation import simulate_with_truth
+from workflows.cases import case as paper_case
+
+
+
+def estimate(record: Any, config: Any = None) -> FrictionEstimate:
+    """A throwaway method that breaks the contract: the RDF's mu_k with its interval dropped
+    after the fact (FrictionEstimate's own check has passed by then)."""
+    est = methods_module.method("rdf").run(record)
+    est.intervals.pop("mu_k")
+    est.method = "throwaway"
+    return est
+
+
+THROWAWAY = Method("throwaway", "throwaway", "returns mu_k without an interval", __name__,
+                   "RdfConfig", ("mu_k",), "short")
+RdfConfig = methods_module.method("rdf").config_class
+if os.environ.get("CONTRACT_THROWAWAY"):  # test_the_suite_fails_for_a_method_that_breaks_it
+    methods_module.METHODS += (THROWAWAY,)
+    methods_module.BY_NAME["throwaway"] = THROWAWAY
+NAMES = [m.name for m in methods_module.METHODS]
+
+
+@pytest.fixture(scope="module")
+def records() -> dict[str, Any]:
+    """Case 1 at 10 dB: the long record (600 s from rest) and its first 120 s."""
+    clean = simulate_with_truth(paper_case("1").start_values, 600.0)[0]
+    long = harness.add_noise(clean, 10.0, 0)
+    return {"long": long, "short": long.head(120.0, measured=True)}
+
+
+def record_for(m: Method, records: dict[str, Any]) -> Any:
+    return records[m.record]
+
+
+def check_contract(m: Method, est: FrictionEstimate) -> None:
+    """What every estimate of ``m`` must satisfy (independent of FrictionEstimate's own
+    checks, which a method could bypass)."""
+    assert est.method == m.name, (m.name, est.method)
+    for p in PARAMETERS:
+        value = getattr(est, p)
+        if p not in m.returns:
+            assert value is None and p not in est.intervals, (m.name, p, value)
+            continue
+        if value is None:
+            assert p not in est.intervals, (m.name, p)
+            assert est.reasons.get(p), f"{m.name}: {p} is None without a reason"
+            continue
+        assert math.isfinite(value), (m.name, p, value)
+        assert p in est.intervals, f"{m.name}: {p} = {value} has no interval"
+        lo, hi = est.intervals[p]
+        assert math.isfinite(lo) and math.isfinite(hi) and lo <= value <= hi, (m.name, p, lo,
+                                                                                value, hi)
+        assert p not in est.reasons, (m.name, p, est.reasons[p])
+    assert est.level == 0.9
+
+
+def refusal(m: Method, record: Any) -> str:
+    with pytest.raises(EstimationError) as err:
+        m.run(record)
+    msg = str(err.value)
+    assert "\n" not in msg, msg
+    return msg
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_usable_record_gives_intervals_and_reasons(records, name):
+    m = methods_module.method(name)
+    check_contract(m, m.run(record_for(m, records)))
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_nan_is_named_with_its_time(records, name):
+    m = methods_module.method(name)
+    rec = record_for(m, records)
+    chans = {c: rec.channel(c).copy() for c in ("tau_m", "omega_td", "tau_surface")}
+    for c, k in (("tau_m", 5321), ("omega_td", 777), ("tau_surface", 4321)):
+        chans[c][k] = np.nan
+    msg = refusal(m, replace(rec, **chans))
+    assert "non-finite sample(s) (NaN) at t = " in msg, msg
+    assert any(f"{c} has 1 non-finite" in msg for c in chans), msg
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_time_gap_is_named_with_where(records, name):
+    m = methods_module.method(name)
+    rec = record_for(m, records)
+    t = rec.time.copy()
+    t[4001:] += 2.5  # 2.5 s missing after t = 40 s
+    msg = refusal(m, replace(rec, time=t))
+    assert "the time jumps by 2.51 s from t = 40 s to 42.51 s (samples 4000-4001): a gap" in msg
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_time_going_back_is_named(records, name):
+    m = methods_module.method(name)
+    rec = record_for(m, records)
+    t = rec.time.copy()
+    t[300], t[301] = t[301], t[300]
+    assert "time goes back or stands still from t = 3.01 s" in refusal(m, replace(rec, time=t))
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_missing_metadata_is_named_never_filled_in(records, name):
+    """No estimator fills in Well B's defaults for a parameter the record lacks."""
+    m = methods_module.method(name)
+    rec = record_for(m, records)
+    params = {k: v for k, v in rec.parameters.items() if k != "bitDepth"}
+    msg = refusal(m, replace(rec, parameters=params, start_values={}))
+    assert "the record has no bitDepth:" in msg and "never assume default values" in msg, msg
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_too_short_names_the_minimum(records, name):
+    m = methods_module.method(name)
+    msg = refusal(m, record_for(m, records).head(2.0, measured=True))
+    assert "needs at least" in msg and " s" in msg, msg
+
+
+@pytest.mark.parametrize("name", [m.name for m in METHODS if m.domain])
+def test_another_well_is_refused(records, name):
+    """A method that knows one well (its descriptor's ``domain``) refuses a record of another:
+    here the same string with the bit 1200 m deeper."""
+    m = methods_module.method(name)
+    rec = record_for(m, records)
+    deeper = replace(rec, parameters={**rec.parameters,
+                                      "bitDepth": float(rec.parameter("bitDepth")) + 1200.0},
+                     start_values={**rec.start_values, "bitDepth":
+                                   float(rec.parameter("bitDepth")) + 1200.0})
+    assert "trained on another well" in refusal(m, deeper)
+
+
+def test_every_method_is_described():
+    """The list's own facts hold: each method's module and config load, its defaults build,
+    and its estimate takes (record, config)."""
+    import inspect
+
+    for m in METHODS:
+        cfg = m.config()
+        assert type(cfg).__name__ == m.config_type
+        params = list(inspect.signature(m.estimate).parameters)
+        assert params[:2] in (["record", "config"],), (m.name, params)
+        assert set(m.returns) <= set(PARAMETERS) and m.returns
+        assert m.record in ("long", "short")
+
+
+# ---- a method that breaks the contract is caught --------------------------------------------
+def test_the_suite_fails_for_a_method_that_breaks_it(records):
+    """The throwaway method listed (in a child pytest): its usable-record case fails, naming
+    the number without an interval; the same suite passes for the method it was made from."""
+    r = subprocess.run([sys.executable, "-m", "pytest", __file__, "-q", "-p", "no:cacheprovider",
+                        "-k", "usable_record and (throwaway or rdf)"],
+                       capture_output=True, text=True, timeout=600,
+                       env={**os.environ, "CONTRACT_THROWAWAY": "1"})
+    assert r.returncode == 1, r.stdout[-2000:]
+    assert "1 failed, 1 passed" in r.stdout, r.stdout[-2000:]
+    assert "test_a_usable_record_gives_intervals_and_reasons[throwaway]" in r.stdout
+    assert "throwaway: mu_k = " in r.stdout and "has no interval" in r.stdout, r.stdout[-2000:]
+    # in this process the throwaway is not listed
+    assert "throwaway" not in [m.name for m in METHODS]
