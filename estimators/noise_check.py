@@ -39,6 +39,7 @@ from typing import Mapping
 
 import numpy as np
 
+from harness.filters import lowpass
 from harness.record import Record
 
 from .base import EstimationError
@@ -103,8 +104,6 @@ def torque_balance(tau_m: np.ndarray, tau_surface: np.ndarray, omega_td: np.ndar
     levels : mapping, optional
         The channels' noise estimates by name; estimated here when absent.
     """
-    from scipy.signal import butter, sosfiltfilt
-
     m = int(round(MAX_S * fs)) + 1
     channels = {"tau_m": np.asarray(tau_m, float)[:m],
                 "tau_surface": np.asarray(tau_surface, float)[:m],
@@ -116,10 +115,9 @@ def torque_balance(tau_m: np.ndarray, tau_surface: np.ndarray, omega_td: np.ndar
     if n < 4 * edge + int(10.0 * fs) or fs < 4.0 * GATE_HZ:
         return None
     lv = {c: (levels or {}).get(c) or noise_level(x, fs) for c, x in channels.items()}
-    sos = butter(4, GATE_HZ, fs=fs, output="sos")
 
     def slow(x: np.ndarray) -> np.ndarray:
-        return sosfiltfilt(sos, x)[edge:-edge]
+        return lowpass(x, GATE_HZ, fs)[edge:-edge]
 
     residual = slow(channels["tau_m"] - channels["tau_surface"]
                     - J_TD * np.gradient(channels["omega_td"], 1.0 / fs))

@@ -37,6 +37,8 @@ from typing import Callable
 
 import numpy as np
 
+from harness.filters import FILTER_ORDER, lowpass_power_gain
+
 #: Lags of the second differences [samples] (the ones up to MAX_LAG seconds are used).
 LAGS = (1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64)
 #: Longest lag [s]: beyond it the stick-slip signal's own curvature dominates s_k.
@@ -49,8 +51,9 @@ PLATEAU_SPAN = 4.0
 #: Band-limited noise below about this bandwidth [Hz] has no plateau within MAX_LAG: the lags
 #: do not resolve it (its correlation time times PLATEAU_SPAN exceeds them).
 RESOLVED_BANDWIDTH = PLATEAU_SPAN / (2.0 * MAX_LAG)
-#: Order of the band-limited noise model (a zero-phase Butterworth low-pass).
-BAND_ORDER = 4
+#: Order of the band-limited noise model: the zero-phase Butterworth low-pass of
+#: harness.noise's band-limited noise.
+BAND_ORDER = FILTER_ORDER
 _MEDIAN_TO_SIGMA = 0.6744897501960817 * math.sqrt(6.0)
 
 
@@ -76,13 +79,9 @@ def white_noise_sigma(x: np.ndarray) -> float:
 def band_shape(freqs: np.ndarray, bandwidth: float | None, fs: float) -> np.ndarray:
     """Relative power spectrum of the noise model at ``freqs`` [Hz]: 1 for white noise, else
     the power gain of a zero-phase 4th-order Butterworth low-pass at ``bandwidth`` [Hz]
-    (bilinear transform, forward and backward)."""
-    f = np.abs(np.asarray(freqs, dtype=float))
-    if bandwidth is None:
-        return np.ones_like(f)
-    ratio = np.tan(np.pi * np.minimum(f, fs / 2 * (1 - 1e-12)) / fs) / np.tan(
-        np.pi * min(bandwidth, 0.499 * fs) / fs)
-    return (1.0 / (1.0 + ratio ** (2 * BAND_ORDER))) ** 2
+    (:func:`harness.filters.lowpass_power_gain`; the bandwidth capped at 0.499 fs)."""
+    cutoff = None if bandwidth is None else min(bandwidth, 0.499 * fs)
+    return lowpass_power_gain(freqs, cutoff, fs, BAND_ORDER)
 
 
 def band_share(bandwidth: float | None, gain: Callable[[np.ndarray], np.ndarray | float],

@@ -12,9 +12,10 @@ what the estimators see, not into what the PI controller sees (the plant runs no
 
 Band-limited (coloured) noise, for studies of what the estimators do when the noise is not
 white (a sensor's bandwidth, data filtered before it is logged): ``bandwidth`` [Hz] passes the
-same white draw through a zero-phase 4th-order Butterworth low-pass at that cut-off and scales
-it to the same sigma (so the SNR is the same; only the spectrum differs). The draw is longer
-than the record by :func:`band_margin` samples at each end, filtered, and cut to the record:
+same white draw through a zero-phase 4th-order Butterworth low-pass at that cut-off
+(:func:`harness.filters.lowpass`) and scales it to the same sigma (so the SNR is the same;
+only the spectrum differs). The draw is longer than the record by :func:`band_margin`
+samples at each end, filtered, and cut to the record:
 a zero-phase filter's output near the ends of what it filters is not stationary (it is pinned
 to the end samples, about 3 sigma at 5 Hz and 100 Hz), and a record starts at rest.
 
@@ -35,6 +36,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from .filters import lowpass
 from .record import MEASURED_CHANNELS, Record
 
 SnrSpec = float | Mapping[str, float]
@@ -86,12 +88,7 @@ def band_limited(z: np.ndarray, bandwidth: float, sample_rate: float) -> np.ndar
     The first and last :func:`band_margin` samples of the result are not stationary (the
     filter's ends); :func:`band_limited_noise` draws them beyond the record and drops them.
     """
-    from scipy.signal import butter, sosfiltfilt
-
-    if not 0.0 < bandwidth < sample_rate / 2:
-        raise ValueError(f"noise bandwidth {bandwidth} Hz must be in (0, {sample_rate / 2:g}) Hz "
-                         f"(half the sample rate)")
-    y = sosfiltfilt(butter(4, bandwidth, fs=sample_rate, output="sos"), z)
+    y = lowpass(z, bandwidth, sample_rate, what="noise bandwidth")
     return y * (float(np.std(z)) / float(np.std(y)))
 
 

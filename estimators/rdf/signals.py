@@ -12,48 +12,33 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import butter, sosfiltfilt
+
+from harness import filters
 
 from ..noise_level import NoiseLevel, white_noise_sigma
 from .march import MarchGrid, march
 
-__all__ = ["FILTER_ORDER", "ImpulseResponse", "NoisePropagation", "filter_power_gain", "lowpass",
+__all__ = ["FILTER_ORDER", "ImpulseResponse", "NoisePropagation", "lowpass",
            "surface_torque_from_motor", "white_noise_sigma"]
 
 #: A channel's noise: its level (white or band-limited), or a white-noise sigma.
 Noise = NoiseLevel | float
 
 #: Order of the Butterworth low-pass applied forward and backward (zero phase, 8th-order roll-off).
-FILTER_ORDER = 4
+FILTER_ORDER = filters.FILTER_ORDER
+#: The record is extended evenly over this many periods of the cut-off before filtering.
+PAD_PERIODS = 3.0
 
 
 def lowpass(x: np.ndarray, cutoff: float | None, fs: float, order: int = FILTER_ORDER) -> np.ndarray:
-    """Zero-phase Butterworth low-pass (``sosfiltfilt``) at ``cutoff`` [Hz]; None = no filter.
+    """Zero-phase Butterworth low-pass (:func:`harness.filters.lowpass`) at ``cutoff`` [Hz];
+    None = no filter.
 
-    The record is padded by reflection over several time constants of the filter so that its
-    ends (a start from rest, the last samples) do not ring.
+    The record is padded by reflection over ``PAD_PERIODS`` periods of the cut-off (several
+    time constants of the filter) so that its ends (a start from rest, the last samples) do
+    not ring.
     """
-    x = np.asarray(x, dtype=float)
-    if cutoff is None:
-        return x.copy()
-    if not 0 < cutoff < fs / 2:
-        raise ValueError(f"cut-off {cutoff} Hz must be in (0, {fs / 2}) Hz")
-    sos = butter(order, cutoff, fs=fs, output="sos")
-    padlen = min(x.size - 1, int(math.ceil(3.0 * fs / cutoff)))
-    return sosfiltfilt(sos, x, padtype="even", padlen=padlen)
-
-
-def filter_power_gain(cutoff: float | None, freqs: np.ndarray, fs: float,
-                      order: int = FILTER_ORDER) -> np.ndarray:
-    """|G(f)|^2 of :func:`lowpass` at frequencies ``freqs`` [Hz].
-
-    The digital Butterworth (bilinear transform) has |H|^2 = 1/(1 + (tan(pi f/fs)/tan(pi fc/fs))^(2n));
-    forward-backward filtering squares it.
-    """
-    if cutoff is None:
-        return np.ones_like(np.asarray(freqs, dtype=float))
-    ratio = np.tan(np.pi * np.minimum(np.abs(freqs), fs / 2 * (1 - 1e-12)) / fs) / np.tan(np.pi * cutoff / fs)
-    return (1.0 / (1.0 + ratio ** (2 * order))) ** 2
+    return filters.lowpass(x, cutoff, fs, order, even_pad_periods=PAD_PERIODS)
 
 
 def surface_torque_from_motor(tau_m: np.ndarray, omega_td: np.ndarray, J_TD: float, fs: float,
@@ -141,7 +126,7 @@ class NoisePropagation:
         and omega(t, 0) [rad/s] (white of that sigma, or a :class:`NoiseLevel`, white or
         band-limited), after :func:`lowpass` at ``cutoff`` [Hz] (Parseval: the mean over
         frequency of the noise's power spectrum times |H G|^2)."""
-        g2 = filter_power_gain(cutoff, self.freqs, self.fs)
+        g2 = filters.lowpass_power_gain(self.freqs, cutoff, self.fs)  # |G|^2 of lowpass
         var = np.mean((self._power(sigma_tau) * self.p_tau + self._power(sigma_omega)
                        * self.p_omega) * g2)
         return float(math.sqrt(var))
