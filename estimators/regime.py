@@ -6,7 +6,7 @@ then leaves mu_s near its initial guess, and the ML network, which reads the mot
 spectrum after the start-up, returns whatever its regression gives for a flat spectrum
 (measured: 0.01 to 0.7). So both return mu_s only when the part of the record they use shows
 an oscillation of the motor torque: the largest spectral peak in 0.05-5 Hz (the amplitude
-spectrum of :func:`estimators.ml.features.amplitude_spectrum`: a sinusoid of amplitude A
+spectrum of :func:`estimators.spectrum.amplitude_spectrum`: a sinusoid of amplitude A
 shows A) must be at least ``STEADY_RATIO`` of the mean motor torque.
 
 Why 5%: stick-slip modulates the motor torque by the difference between the static and the
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .ml.features import FEATURE_DEFINITION, amplitude_spectrum
+from .spectrum import F_MAX_HZ, F_MIN_HZ, PAD, amplitude_spectrum
 
 #: Below this ratio of the motor torque's largest oscillation to its mean the string is taken
 #: to rotate steadily [-].
@@ -75,8 +75,8 @@ def torque_oscillation(time: np.ndarray, tau_m: np.ndarray, t_from: float) -> To
     x = np.asarray(tau_m, dtype=float)[t >= t_from]
     fs = 1.0 / float(np.median(np.diff(t)))
     mean = float(np.mean(x))
-    freq, amp = amplitude_spectrum(x, fs, pad=FEATURE_DEFINITION["pad"])
-    band = (freq >= FEATURE_DEFINITION["f_min_hz"]) & (freq <= FEATURE_DEFINITION["f_max_hz"])
+    freq, amp = amplitude_spectrum(x, fs, pad=PAD)
+    band = (freq >= F_MIN_HZ) & (freq <= F_MAX_HZ)
     if not np.any(band):
         return TorqueOscillation(0.0, float("nan"), mean, t_from)
     k = int(np.flatnonzero(band)[np.argmax(amp[band])])

@@ -1,4 +1,5 @@
-"""The three layers and their one direction: harness (library) <- estimators <- workflows (app).
+"""The three layers and their one direction: harness (library) <- estimators <- workflows (app);
+inside estimators, the shared modules (directly in estimators/) import no method's folder.
 
 Every import statement of every module is read with ``ast`` (function-local imports, imports
 under ``if``/``try`` included); an import of a package from a higher layer is an upward edge
@@ -69,6 +70,44 @@ def upward_edges(root: Path, layers: tuple[str, ...] = LAYERS,
 
 def test_no_upward_import_in_the_project() -> None:
     assert upward_edges(ROOT) == []
+
+
+#: The methods' folders in estimators/; the modules directly in estimators/ are shared by them.
+METHOD_PACKAGES = ("ml", "rdf", "hybrid", "baseline")
+#: Shared modules that may import a method anyway, and why.
+SHARED_ALLOWED = {"estimators": "get_estimator imports the method it is asked for"}
+
+
+def shared_to_method_edges(root: Path) -> list[str]:
+    """Every import of a method's folder by a module directly in estimators/ (shared code must
+    not depend on a method: the methods import it)."""
+    methods = tuple(f"estimators.{m}" for m in METHOD_PACKAGES)
+    edges = []
+    for path in sorted((root / "estimators").glob("*.py")):
+        src = module_name(root, path)
+        if src in SHARED_ALLOWED:
+            continue
+        edges += [f"{path.relative_to(root)}:{line}: {src} -> {mod}"
+                  for line, mod in imported_modules(root, path)
+                  if any(mod == m or mod.startswith(m + ".") for m in methods)]
+    return sorted(set(edges))
+
+
+def test_shared_estimator_modules_import_no_method() -> None:
+    assert shared_to_method_edges(ROOT) == []
+
+
+def test_the_shared_check_finds_an_import_of_a_method(tmp_path: Path) -> None:
+    root = _tree(tmp_path, {
+        "estimators/__init__.py": "def get(m):\n    from .rdf import estimate\n",
+        "estimators/regime.py": "from .ml.features import amplitude_spectrum\n",
+        "estimators/spectrum.py": "import numpy\n",
+        "estimators/ml/features.py": "from ..spectrum import amplitude_spectrum\n",
+    })
+    assert shared_to_method_edges(root) == [
+        "estimators/regime.py:1: estimators.regime -> estimators.ml.features",
+        "estimators/regime.py:1: estimators.regime -> estimators.ml.features.amplitude_spectrum",
+    ]
 
 
 def test_each_layer_is_a_package_with_modules() -> None:
