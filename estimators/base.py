@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Iterable
 
 #: The friction parameters of the contract, in table order.
 PARAMETERS = ("mu_s", "mu_k", "omega_c")
@@ -94,3 +94,44 @@ class FrictionEstimate:
                 "omega_c": self.omega_c, "runtime": self.runtime,
                 "intervals": {k: [lo, hi] for k, (lo, hi) in self.intervals.items()},
                 "reasons": dict(self.reasons), "level": self.level}
+
+
+@dataclass
+class Findings:
+    """What a method computed for each parameter, and which of the values it withholds.
+
+    A value the record does not identify is not returned: the parameter becomes None with its
+    reason (:meth:`withhold`), and the value goes into the diagnostics as
+    ``{name}_unidentified`` (:meth:`unidentified`), for whoever wants to see what the method
+    would have said.
+
+    Attributes
+    ----------
+    values : dict
+        ``name -> value`` the method computed, in its units.
+    reasons : dict
+        ``name -> why`` of every withheld parameter.
+    """
+
+    values: dict[str, float]
+    reasons: dict[str, str] = field(default_factory=dict)
+
+    def withhold(self, names: str | Iterable[str], reason: str) -> None:
+        """Not identified: each of ``names`` becomes None with ``reason`` (a later reason
+        replaces an earlier one); its value is kept for :meth:`unidentified`."""
+        for name in [names] if isinstance(names, str) else names:
+            if name not in self.values:
+                raise KeyError(f"cannot withhold {name!r}: the method computed only "
+                               f"{', '.join(self.values)}")
+            self.reasons[name] = reason
+
+    @property
+    def returned(self) -> dict[str, float | None]:
+        """``name -> value``, None where withheld."""
+        return {k: None if k in self.reasons else v for k, v in self.values.items()}
+
+    def unidentified(self) -> dict[str, float | None]:
+        """``{name}_unidentified -> value`` of every parameter: the value where withheld, else
+        None (the diagnostics' keys)."""
+        return {f"{k}_unidentified": v if k in self.reasons else None
+                for k, v in self.values.items()}

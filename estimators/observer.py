@@ -48,7 +48,7 @@ from harness.cosim import Connection, CoSimulation, CosimResult, FmuBlock
 from harness.fmu import FmuRunner, StartValue, default_fmu, get_runner
 from harness.record import Record
 
-from .base import EstimationError, FrictionEstimate
+from .base import EstimationError, Findings, FrictionEstimate
 from .calibration import IntervalCalibration, shipped
 from .checks import Requirements, check_parameters, check_record
 from .noise_check import check_noise_model
@@ -271,33 +271,28 @@ def _finish(history: dict[str, np.ndarray], start: Mapping[str, StartValue],
     osc = torque_oscillation(history["time"], inputs[0], info["window_start"])
     scales = interval_scales(history, info["window_start"], {"mu_s": mu_s, "mu_k": mu_k})
     cal = cfg.calibration if cfg.calibration is not None else shipped(CALIBRATION)
-    estimates: dict[str, float | None] = {"mu_s": mu_s, "mu_k": mu_k}
-    reasons: dict[str, str] = {}
+    found = Findings({"mu_s": mu_s, "mu_k": mu_k})
     breakaway = fit is not None and fit.mu_s is not None and fit.weight >= 1.0
     if osc.steady and not breakaway:
         # a start-up breakaway at full weight pins mu_s without the stick-slip (its value
         # does not depend on law (12)'s); otherwise steady rotation leaves no trace of mu_s
-        estimates["mu_s"] = None
-        reasons["mu_s"] = osc.reason()
+        found.withhold("mu_s", osc.reason())
     calibrated_s = cal.provenance.get("record_s")
     duration = float(history["time"][-1] - history["time"][0])
     if calibrated_s is not None and duration < CALIBRATED_SHARE * float(calibrated_s):
-        for k in estimates:
-            estimates[k] = None
-            reasons[k] = (
-                f"the record lasts {duration:g} s: the adaptation settles over several hundred "
-                f"seconds and the intervals are calibrated on {float(calibrated_s):g} s records, "
-                f"so the observer identifies nothing from less than "
-                f"{CALIBRATED_SHARE * float(calibrated_s):g} s (the unsettled value is in the "
-                "diagnostics)")
+        found.withhold(("mu_s", "mu_k"), (
+            f"the record lasts {duration:g} s: the adaptation settles over several hundred "
+            f"seconds and the intervals are calibrated on {float(calibrated_s):g} s records, "
+            f"so the observer identifies nothing from less than "
+            f"{CALIBRATED_SHARE * float(calibrated_s):g} s (the unsettled value is in the "
+            "diagnostics)"))
     if control_mode in MITIGATION_MODES:
-        for k in estimates:
-            estimates[k] = None
-            reasons[k] = (
-                f"the record was made under controlMode = {control_mode}: the adaptation laws "
-                "are gated on the stick-slip of a PI top drive and were measured off by up to a "
-                "third under the mitigation modes (docs/model.md); the value is in the "
-                "diagnostics, the RDF's mu_k holds under every mode")
+        found.withhold(("mu_s", "mu_k"), (
+            f"the record was made under controlMode = {control_mode}: the adaptation laws "
+            "are gated on the stick-slip of a PI top drive and were measured off by up to a "
+            "third under the mitigation modes (docs/model.md); the value is in the "
+            "diagnostics, the RDF's mu_k holds under every mode"))
+    estimates = found.returned
     intervals = {k: cal.interval(k, v, scales[k]) for k, v in estimates.items() if v is not None}
     diag: dict[str, Any] = {
         "mode": mode,
@@ -312,8 +307,7 @@ def _finish(history: dict[str, np.ndarray], start: Mapping[str, StartValue],
         "torque_oscillation": osc,
         "torque_zero": zero,
         "interval_scale": scales,
-        "mu_s_unidentified": mu_s if estimates["mu_s"] is None else None,
-        "mu_k_unidentified": mu_k if estimates["mu_k"] is None else None,
+        **found.unidentified(),
         **info,
     }
     if gate is not None:
@@ -321,7 +315,7 @@ def _finish(history: dict[str, np.ndarray], start: Mapping[str, StartValue],
     return FrictionEstimate(method="observer", mu_s=estimates["mu_s"], mu_k=estimates["mu_k"],
                             omega_c=None,
                             runtime=runtime + _time.perf_counter() - t0, diagnostics=diag,
-                            intervals=intervals, reasons=reasons)
+                            intervals=intervals, reasons=found.reasons)
 
 
 def interval_scale(std_in_window: float) -> float:

@@ -26,7 +26,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..base import EstimationError, FrictionEstimate
+from ..base import EstimationError, Findings, FrictionEstimate
 from ..calibration import IntervalCalibration
 from ..checks import Requirements, check_record
 from ..noise_check import check_noise_model
@@ -205,15 +205,14 @@ def estimate(record: Any, model: TrainedNetwork | str | os.PathLike | None = Non
         raise EstimationError(f"features cannot enter the network: {exc}") from exc
     spec = net.info.get("dataset", {}).get("spec", {})
     osc = torque_oscillation(record.time, record.tau_m, FEATURE_DEFINITION["t_start_s"])
-    estimates: dict[str, float | None] = {"mu_s": mu_s, "mu_k": mu_k}
-    reasons = {}
+    found = Findings({"mu_s": mu_s, "mu_k": mu_k})
     if osc.steady:
-        estimates = {"mu_s": None, "mu_k": None}
-        reasons["mu_s"] = osc.reason()
-        reasons["mu_k"] = (
+        found.withhold("mu_s", osc.reason())
+        found.withhold("mu_k", (
             "the network reads the stick-slip spectrum of tau_m and was trained on stick-slip "
             "records; on steady rotation it extrapolates (measured +7% to +9% of mu_k on a "
-            "steady record): the RDF's or the observer's mu_k does not need stick-slip")
+            "steady record): the RDF's or the observer's mu_k does not need stick-slip"))
+    estimates, reasons = found.returned, found.reasons
     return FrictionEstimate(
         method="ml", mu_s=estimates["mu_s"], mu_k=estimates["mu_k"], omega_c=None,
         runtime=time.perf_counter() - t0,
@@ -227,8 +226,7 @@ def estimate(record: Any, model: TrainedNetwork | str | os.PathLike | None = Non
             "training_duration": spec.get("stop_time"),
             "torque_oscillation": osc,
             "torque_zero": torque_zero(record),
-            "mu_s_unidentified": mu_s if osc.steady else None,
-            "mu_k_unidentified": mu_k if osc.steady else None,
+            **found.unidentified(),
             "domain": "not recorded in the model: not checked" if domain is None
             else f"inside the training domain ({domain.source})",
         },
