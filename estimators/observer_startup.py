@@ -25,7 +25,9 @@ fits best (mean e^2 over the window, e = omega_td_hat - omega_td_meas):
    narrow and oblique (a slightly lower mu_k matches a slightly lower mu_s), hence a pass along
    each coordinate.
 
-A minimum on the first or last mu_k row may lie outside the scan: weight 0, with the reason.
+The rows, the cost cache (each pair run once) and the plateau rule are :mod:`estimators.scan`'s,
+shared with the hybrid's replay. A minimum on the first or last mu_k row may lie outside the
+scan: weight 0, with the reason.
 That wide scan runs only from ``snr_wide`` (50 dB) up; below, the stage is the local scan of
 mu_s alone, ``mu_s_law +- half_width`` at law (13)'s mu_k (at 30 dB the wide scan's many copies
 let the noise fit a wrong pair in one of ten seeds; ``StartupConfig``).
@@ -60,6 +62,7 @@ import numpy as np
 from harness.fmu import FmuError, StartValue
 
 from .noise_level import noise_level
+from .scan import Cost, CostCache, Scan, ScannedRow, coarse_grid, fine_grid
 
 #: Runs the observer FMU on the first samples of the inputs with the given start values and
 #: returns its speed error e [rad/s] at every sample (the observer's ``run_inputs``).
@@ -230,19 +233,6 @@ def fit_factor(cost: np.ndarray, noise_variance: float, cfg: StartupConfig) -> t
     return float(np.clip(factor, 0.0, 1.0)), ratio
 
 
-def best_plateau(grid: np.ndarray, cost: np.ndarray, plateau: float) -> float:
-    """Midpoint of the run of grid points around the minimum whose cost is within
-    ``plateau * (median - min)`` of it."""
-    i = int(np.argmin(cost))
-    tol = cost[i] + plateau * max(float(np.median(cost)) - float(cost[i]), 0.0)
-    lo = hi = i
-    while lo > 0 and cost[lo - 1] <= tol:
-        lo -= 1
-    while hi < len(cost) - 1 and cost[hi + 1] <= tol:
-        hi += 1
-    return 0.5 * float(grid[lo] + grid[hi])
-
-
 def startup_fit(tau_m: np.ndarray, omega_td: np.ndarray, sample_rate: float,
                 start: Mapping[str, StartValue], omega_c: float, mu_s_law: float,
                 mu_k: float, run_error: ErrorRun,
@@ -278,114 +268,131 @@ def startup_fit(tau_m: np.ndarray, omega_td: np.ndarray, sample_rate: float,
     from_rest = abs(float(omega_td[0])) <= omega_c + 3.0 * sigma_w
     weight = weight_of(snr, cfg) if from_rest else 0.0
     n = int(round(cfg.window * sample_rate)) + 1
+    skipped = _skipped(omega_td, n, from_rest, weight, snr, cfg)
+    if skipped:
+        return StartupFit(0.0, snr, from_rest, reason=skipped, runtime=_time.perf_counter() - t0)
+    costs = CostCache(copy_cost(tau_m[:n], omega_td[:n], start, run_error))
+    wide = snr >= cfg.snr_wide
+    try:
+        scanned = _wide_scan(costs, mu_k, cfg) if wide else _local_scan(costs, mu_s_law, mu_k, cfg)
+    except (FmuError, ValueError) as exc:
+        # the refinement must not cost the estimate: the laws' values stand
+        return StartupFit(0.0, snr, True, reason=_failure(costs, exc, wide),
+                          runtime=_time.perf_counter() - t0)
+    if scanned.final.grid.size == 0:
+        return StartupFit(0.0, snr, True, reason="no mu_s above mu_k on the grid",
+                          runtime=_time.perf_counter() - t0)
+    final = scanned.final
+    mu_s = final.plateau(cfg.plateau)
+    fit_weight, ratio = fit_factor(final.cost, sigma_w**2, cfg)
+    reason = (f"SNR {snr:.1f} dB (factor {weight:.2f})"
+              + ("" if wide else f", below {cfg.snr_wide:g} dB: mu_s alone around law (12)'s "
+                 "limit") + f"; best copy's excess over the noise {ratio:.2f} x the scan's "
+              f"contrast (factor {fit_weight:.2f})")
+    if scanned.edges:
+        # the minimum may lie outside the scan: its value is no estimate
+        fit_weight = 0.0
+        reason += "; " + " and ".join(scanned.edges) + ": not used (factor 0)"
+    column = scanned.column
+    return StartupFit(weight * fit_weight, snr, True, mu_s, final.grid, final.cost, reason,
+                      _time.perf_counter() - t0, weight, fit_weight, ratio, mu_k=final.fixed,
+                      **({} if column is None else {"mu_k_grid": column.grid,
+                                                    "mu_k_cost": column.cost}),
+                      **scanned.coarse_points())
 
-    def elapsed() -> float:
-        return _time.perf_counter() - t0
 
-    if not from_rest:
-        return StartupFit(0.0, snr, False, reason=(
-            f"the record does not start at rest (omega_td(0) = {float(omega_td[0]):.3g} rad/s)"),
-            runtime=elapsed())
-    if len(omega_td) < n:
-        return StartupFit(0.0, snr, True, reason=(
-            f"the record is shorter than the start-up window of {cfg.window:g} s"),
-            runtime=elapsed())
-    if weight <= 0.0:
-        return StartupFit(0.0, snr, True, reason=(
-            f"SNR {snr:.1f} dB <= {cfg.snr_off:g} dB: the start-up fit is not informative"),
-            runtime=elapsed())
-    head_tau, head_omega = tau_m[:n], omega_td[:n]
+def copy_cost(tau_m: np.ndarray, omega_td: np.ndarray, start: Mapping[str, StartValue],
+              run_error: ErrorRun) -> Cost:
+    """The cost of a fixed-friction copy (adaptation off) driven by ``tau_m`` [N*m] and
+    ``omega_td`` [rad/s]: the mean e^2 [rad^2/s^2] after the first sample, as a function of
+    (mu_s, mu_k)."""
     fixed = dict(start)
     fixed.update({"l_s": 0.0, "l_k": 0.0})
 
-    def costs(mu_s: np.ndarray, mu_k: np.ndarray) -> np.ndarray:
-        """Mean e^2 of the fixed-friction copies at the pairs (mu_s[j], mu_k[j])."""
-        out = np.empty(mu_s.size)
-        for j, (m_s, m_k) in enumerate(zip(mu_s, mu_k)):
-            fixed["mu_s_0"], fixed["mu_k_0"] = float(m_s), float(m_k)
-            e = run_error(head_tau, head_omega, fixed)
-            out[j] = float(np.mean(np.square(e[1:])))
-        return out
+    def cost(mu_s: float, mu_k: float) -> float:
+        fixed["mu_s_0"], fixed["mu_k_0"] = mu_s, mu_k
+        return float(np.mean(np.square(run_error(tau_m, omega_td, fixed)[1:])))
 
-    if snr < cfg.snr_wide:
-        # the local scan: mu_s alone around law (12)'s limit, at law (13)'s mu_k
-        grid = _fine(mu_s_law, cfg.half_width, cfg.step, mu_k, math.inf)
-        if grid.size == 0:
-            return StartupFit(0.0, snr, True, reason="no mu_s above mu_k on the grid",
-                              runtime=elapsed())
-        try:
-            cost = costs(grid, np.full(grid.size, mu_k))
-        except (FmuError, ValueError) as exc:
-            return StartupFit(0.0, snr, True, reason=(
-                f"the scan failed at mu_s = {fixed['mu_s_0']:.4f}: {exc}"), runtime=elapsed())
-        mu_s = best_plateau(grid, cost, cfg.plateau)
-        fit_weight, ratio = fit_factor(cost, sigma_w**2, cfg)
-        reason = (f"SNR {snr:.1f} dB (factor {weight:.2f}), below {cfg.snr_wide:g} dB: mu_s "
-                  f"alone around law (12)'s limit; best copy's excess over the noise "
-                  f"{ratio:.2f} x the scan's contrast (factor {fit_weight:.2f})")
-        return StartupFit(weight * fit_weight, snr, True, mu_s, grid, cost, reason, elapsed(),
-                          weight, fit_weight, ratio, mu_k=float(mu_k))
-    # the wide scan. 1. coarse: mu_k rows around law (13)'s limit, mu_s over its whole physical range
+    return cost
+
+
+def _skipped(omega_td: np.ndarray, n: int, from_rest: bool, weight: float, snr: float,
+             cfg: StartupConfig) -> str:
+    """Why the scan is not run ("" when it is)."""
+    if not from_rest:
+        return f"the record does not start at rest (omega_td(0) = {float(omega_td[0]):.3g} rad/s)"
+    if len(omega_td) < n:
+        return f"the record is shorter than the start-up window of {cfg.window:g} s"
+    if weight <= 0.0:
+        return f"SNR {snr:.1f} dB <= {cfg.snr_off:g} dB: the start-up fit is not informative"
+    return ""
+
+
+def _failure(costs: CostCache, exc: Exception, wide: bool) -> str:
+    """The reason of a scan that raised: the pair it was running."""
+    if costs.trying is None:
+        return f"the scan failed: {exc}"
+    mu_s, mu_k = costs.trying
+    return (f"the scan failed at mu_s = {mu_s:.4f}" + (f", mu_k = {mu_k:.4f}" if wide else "")
+            + f": {exc}")
+
+
+@dataclass(frozen=True, eq=False)
+class _Scanned:
+    """The rows a scan ran: the final fine row of mu_s (where the plateau and the fit factor
+    are taken), and for the wide scan the fine mu_k column, the coarse rows and why its
+    minimum may lie outside it (``edges``, empty when it does not)."""
+
+    final: ScannedRow
+    column: ScannedRow | None = None
+    coarse: tuple[ScannedRow, ...] = ()
+    edges: tuple[str, ...] = ()
+
+    def coarse_points(self) -> dict[str, np.ndarray]:
+        """Every coarse trial as StartupFit's ``coarse_mu_s``, ``coarse_mu_k``, ``coarse_cost``."""
+        if not self.coarse:
+            return {}
+        return {"coarse_mu_s": np.concatenate([r.grid for r in self.coarse]),
+                "coarse_mu_k": np.concatenate([np.full(r.grid.size, r.fixed)
+                                               for r in self.coarse]),
+                "coarse_cost": np.concatenate([r.cost for r in self.coarse])}
+
+
+def _local_scan(costs: CostCache, mu_s_law: float, mu_k: float, cfg: StartupConfig) -> _Scanned:
+    """mu_s alone around law (12)'s limit, at law (13)'s mu_k."""
+    return _Scanned(costs.row(mu_k, fine_grid(mu_s_law, cfg.half_width, cfg.step, mu_k)))
+
+
+def _wide_scan(costs: CostCache, mu_k: float, cfg: StartupConfig) -> _Scanned:
+    """Steps 1-4 of the module docstring."""
+    # 1. coarse: mu_k rows around law (13)'s limit, mu_s over its whole physical range
     # (mu_k, ratio_max*mu_k] on each: the law's mu_s is not used, it can sit in another
     # minimum of the long-run fit (docs/well-file.md).
     j = int(round(cfg.k_half_width / cfg.k_step)) if cfg.k_half_width > 0.0 else 0
     rows = mu_k * (1.0 + cfg.k_step * np.arange(-j, j + 1))
-    coarse_s: list[np.ndarray] = []
-    coarse_k: list[np.ndarray] = []
-    for m_k in rows:
-        g = m_k + cfg.coarse_step * np.arange(1, int(math.floor(
-            (cfg.ratio_max - 1.0) * m_k / cfg.coarse_step + 1e-9)) + 1)
-        coarse_s.append(g)
-        coarse_k.append(np.full(g.size, m_k))
-    c_s, c_k = np.concatenate(coarse_s), np.concatenate(coarse_k)
-    try:
-        c_cost = costs(c_s, c_k)
-        i = int(np.argmin(c_cost))
-        mu_k_fit, centre = float(c_k[i]), float(c_s[i])
-        row_edge = j > 0 and mu_k_fit in (rows[0], rows[-1])
-        # 2. fine mu_s around the coarse minimum, 3. fine mu_k at that mu_s over the coarse
-        # rows' spacing either side, 4. fine mu_s again at the refitted mu_k: the fit's
-        # valley in (mu_s, mu_k) is narrow and oblique (a lower mu_k matches a lower mu_s),
-        # so one coordinate pass each way lands in it.
-        g_s = _fine(centre, 2.0 * cfg.coarse_step, cfg.step, mu_k_fit, cfg.ratio_max * mu_k_fit)
-        s_cost = costs(g_s, np.full(g_s.size, mu_k_fit))
-        mu_s_fit = best_plateau(g_s, s_cost, cfg.plateau)
-        g_k = mu_k_fit * (1.0 + cfg.k_fine_step * np.arange(
-            -int(round(cfg.k_step / cfg.k_fine_step)), int(round(cfg.k_step / cfg.k_fine_step)) + 1))
-        g_k = g_k[g_k < mu_s_fit]
-        k_cost = costs(np.full(g_k.size, mu_s_fit), g_k) if j > 0 else np.empty(0)
-        if j > 0:
-            mu_k_fit = best_plateau(g_k, k_cost, cfg.plateau)
-        else:
-            g_k = np.empty(0)
-        grid = _fine(mu_s_fit, cfg.half_width, cfg.step, mu_k_fit, cfg.ratio_max * mu_k_fit)
-        cost = costs(grid, np.full(grid.size, mu_k_fit))
-    except (FmuError, ValueError) as exc:
-        # the refinement must not cost the estimate: the laws' values stand
-        return StartupFit(0.0, snr, True, reason=(
-            f"the scan failed at mu_s = {fixed['mu_s_0']:.4f}, mu_k = {fixed['mu_k_0']:.4f}: "
-            f"{exc}"), runtime=elapsed())
-    mu_s = best_plateau(grid, cost, cfg.plateau)
-    fit_weight, ratio = fit_factor(cost, sigma_w**2, cfg)
-    reason = (f"SNR {snr:.1f} dB (factor {weight:.2f}); best copy's excess over the noise "
-              f"{ratio:.2f} x the scan's contrast (factor {fit_weight:.2f})")
-    edge = []
-    if row_edge:
-        edge.append(f"mu_k {mu_k_fit:.4f} at the edge of the scanned {rows[0]:.4f}-"
-                    f"{rows[-1]:.4f}")
+    scan = Scan(costs)
+    centre, coarse_mu_k = scan.coarse_rows(
+        rows, lambda k: coarse_grid(k, cfg.coarse_step, cfg.ratio_max))
+    mu_k_fit = coarse_mu_k
+    # 2. fine mu_s around the coarse minimum, 3. fine mu_k at that mu_s over the coarse
+    # rows' spacing either side, 4. fine mu_s again at the refitted mu_k: the fit's valley in
+    # (mu_s, mu_k) is narrow and oblique (a lower mu_k matches a lower mu_s), so one
+    # coordinate pass each way lands in it.
+    mu_s_fit = costs.row(mu_k_fit, fine_grid(centre, 2.0 * cfg.coarse_step, cfg.step, mu_k_fit,
+                                             cfg.ratio_max * mu_k_fit)).plateau(cfg.plateau)
+    column = None
+    if j > 0:
+        r = int(round(cfg.k_step / cfg.k_fine_step))
+        g_k = mu_k_fit * (1.0 + cfg.k_fine_step * np.arange(-r, r + 1))
+        column = costs.column(mu_s_fit, g_k[g_k < mu_s_fit])
+        mu_k_fit = column.plateau(cfg.plateau)
+    final = costs.row(mu_k_fit, fine_grid(mu_s_fit, cfg.half_width, cfg.step, mu_k_fit,
+                                          cfg.ratio_max * mu_k_fit))
+    edges = []
+    if j > 0 and coarse_mu_k in (rows[0], rows[-1]):
+        edges.append(f"mu_k {mu_k_fit:.4f} at the edge of the scanned {rows[0]:.4f}-"
+                     f"{rows[-1]:.4f}")
+    mu_s = final.plateau(cfg.plateau)
     if not mu_s < cfg.ratio_max * mu_k_fit - cfg.step:
-        edge.append(f"mu_s {mu_s:.4f} at the top of its range {cfg.ratio_max:g} x mu_k")
-    if edge:
-        # the minimum may lie outside the scan: its value is no estimate
-        fit_weight = 0.0
-        reason += "; " + " and ".join(edge) + ": not used (factor 0)"
-    return StartupFit(weight * fit_weight, snr, True, mu_s, grid, cost, reason, elapsed(),
-                      weight, fit_weight, ratio, mu_k=mu_k_fit, mu_k_grid=g_k, mu_k_cost=k_cost,
-                      coarse_mu_s=c_s, coarse_mu_k=c_k, coarse_cost=c_cost)
-
-
-def _fine(centre: float, half_width: float, step: float, lower: float, upper: float) -> np.ndarray:
-    """``centre +- half_width`` in steps of ``step``, kept inside (lower, upper]."""
-    k = int(round(half_width / step))
-    g = centre + step * np.arange(-k, k + 1)
-    return g[(g > lower) & (g <= upper + 1e-12)]
+        edges.append(f"mu_s {mu_s:.4f} at the top of its range {cfg.ratio_max:g} x mu_k")
+    return _Scanned(final, column, tuple(scan.coarse.values()), tuple(edges))

@@ -1,5 +1,6 @@
 """The observer's start-up stage (estimators/observer_startup.py) on its own, without the FMU:
-the SNR estimate and weight, the plateau rule, when the scan runs and what it returns."""
+the SNR estimate and weight, when the scan runs and what it returns (the plateau rule and the
+rows are estimators/scan.py's: tests/test_scan.py)."""
 
 from __future__ import annotations
 
@@ -8,8 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from estimators.observer_startup import (StartupConfig, best_plateau, fit_factor, snr_db,
-                                         startup_fit, weight_of)
+from estimators.observer_startup import StartupConfig, fit_factor, snr_db, startup_fit, weight_of
 
 FS = 100.0
 OMEGA_C = 1.466
@@ -49,16 +49,6 @@ def test_weight_ramps_between_the_two_snr():
     cfg = StartupConfig(snr_full=25.0, snr_off=20.0)
     assert [weight_of(s, cfg) for s in (10.0, 20.0, 22.5, 25.0, 80.0, math.inf)] == \
         [0.0, 0.0, 0.5, 1.0, 1.0, 1.0]
-
-
-def test_best_plateau_is_the_midpoint_of_the_run_around_the_minimum():
-    grid = np.round(np.arange(0.40, 0.50001, 0.001), 3)
-    cost = np.full(grid.size, 30.0)
-    cost[(grid >= 0.446) & (grid <= 0.451)] = 0.3
-    cost[grid == 0.420] = 0.29  # a lone lower point elsewhere wins: it is the minimum
-    assert best_plateau(grid, cost, 0.02) == pytest.approx(0.420)
-    cost[grid == 0.420] = 30.0
-    assert best_plateau(grid, cost, 0.02) == pytest.approx(0.4485)
 
 
 def _valley(mu_s: float, mu_k: float):

@@ -40,6 +40,8 @@ It is then widened by half a grid step and ``systematic`` times mu_s (the platea
 own bias, which the likelihood does not see).
 N_eff is the number of samples per channel, shrunk by 2 f_b / f_s when the noise is
 band-limited at f_b (estimators.noise_level), since its samples are not independent then.
+The rows, the cost cache (each (mu_s, mu_k) replayed once), the plateau and the hull are
+:mod:`estimators.scan`'s, shared with the observer's start-up stage.
 
 The candidate identifies nothing, with the reason, when the record is not one it can replay:
 no speed set-point (``meta["omega_sp"]``, which :func:`harness.simulate_with_truth` writes
@@ -63,22 +65,21 @@ import math
 import os
 import time
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from harness.filters import lowpass
 from harness.fmu import FmuError, FmuRunner, StartValue, default_fmu, get_runner
 from harness.record import Record
 
 from ..base import EstimationError
 from ..checks import Requirements, check_record
 from ..noise_level import NoiseLevel, band_shape, band_share, noise_level
-from ..observer_startup import best_plateau
+from ..scan import CHI2_90, CostCache, Scan, ScannedRow
 from .combine import Candidate
 
 REPLAY_SOURCE = "replay | mu_k"
-#: chi2 with one degree of freedom at 0.90: the likelihood-ratio bound of a 90% interval.
-CHI2_90 = 2.705543454095404
 #: Controller parameters each control mode needs besides the PI's (docs/model.md).
 MODE_PARAMETERS = {
     "pi": (),
@@ -198,9 +199,10 @@ class ReplayFit:
         Channel -> the best replay's residual power in the slow band over what the noise
         (or, on a clean record, the resolution) explains there (empty when not run).
     rows : dict
-        ``mu_k -> (grid, cost)`` of each fine row.
+        ``mu_k -> ScannedRow`` (:mod:`estimators.scan`: mu_s trial values and costs) of each
+        fine row.
     coarse : dict
-        ``mu_k -> (grid, cost)`` of the coarse scans (at the RDF's mu_k and its interval's
+        ``mu_k -> ScannedRow`` of the coarse scans (at the RDF's mu_k and its interval's
         ends).
     mu_k : float or None
         The mu_k row of the best fit, within the RDF's interval [-] (diagnostics; the hybrid's
@@ -218,8 +220,8 @@ class ReplayFit:
     interval: tuple[float, float] | None
     reason: str = ""
     residual_ratio: dict[str, float] | None = None
-    rows: dict[float, tuple[np.ndarray, np.ndarray]] | None = None
-    coarse: dict[float, tuple[np.ndarray, np.ndarray]] | None = None
+    rows: dict[float, ScannedRow] | None = None
+    coarse: dict[float, ScannedRow] | None = None
     channels: tuple[str, ...] = ()
     runtime: float = 0.0
     held_back: float | None = None
@@ -270,16 +272,153 @@ def slow_residual_ratio(residual: np.ndarray, measured: np.ndarray, level: Noise
     (``level``: its power in that band, from its spectrum model) or, if larger, ``cfg.resolution``
     times the measured channel's own standard deviation in that band, squared. One second at
     each end is left out (the filter's edges)."""
-    from scipy.signal import butter, sosfiltfilt
-
-    sos = butter(4, cfg.gate_hz, fs=fs, output="sos")
     edge = int(fs)
-    slow_res = sosfiltfilt(sos, residual)[edge:-edge]
-    slow_meas = sosfiltfilt(sos, measured)[edge:-edge]
+    slow_res = lowpass(residual, cfg.gate_hz, fs)[edge:-edge]
+    slow_meas = lowpass(measured, cfg.gate_hz, fs)[edge:-edge]
     share = band_share(level.bandwidth, lambda f: band_shape(f, cfg.gate_hz, fs), fs)
     explained = max(level.sigma**2 * share, (cfg.resolution * float(np.std(slow_meas))) ** 2,
                     1e-300)
     return float(np.mean(slow_res**2)) / explained
+
+
+@dataclass(frozen=True, eq=False)
+class StartUp:
+    """A record's start-up as the replay compares its runs with it.
+
+    Attributes
+    ----------
+    runner : FmuRunner
+        The plant FMU.
+    start : dict
+        The plant's start values but the frictions (:func:`replay_start`).
+    measured : dict
+        Channel -> its first ``window`` seconds as measured (omega_td [rad/s], tau_m and
+        tau_surface [N*m], those the record has).
+    levels : dict
+        Channel -> its noise (:func:`estimators.noise_level.noise_level` of the whole record).
+    sigma : dict
+        Channel -> the noise standard deviation the cost divides by [channel unit].
+    fs : float
+        Sample rate [Hz].
+    n : int
+        Samples in the window.
+    n_eff : float
+        Independent samples per channel in the window (shrunk for band-limited noise).
+    """
+
+    runner: FmuRunner
+    start: dict[str, StartValue]
+    measured: dict[str, np.ndarray]
+    levels: dict[str, NoiseLevel]
+    sigma: dict[str, float]
+    fs: float
+    n: int
+    n_eff: float
+
+    @property
+    def channels(self) -> tuple[str, ...]:
+        return tuple(self.measured)
+
+    def run(self, mu_s: float, mu_k: float) -> dict[str, np.ndarray]:
+        """The plant from rest over the window at (mu_s, mu_k): each channel's samples."""
+        return self.runner.run({**self.start, "mu_s": float(mu_s), "mu_k": float(mu_k)},
+                               stop_time=(self.n - 1) / self.fs, step=1.0 / self.fs,
+                               outputs=list(self.channels))
+
+    def cost(self, mu_s: float, mu_k: float) -> float:
+        """J(mu_s, mu_k): the noise-weighted mean squared error over the channels (module
+        docstring)."""
+        out = self.run(mu_s, mu_k)
+        return float(sum(np.mean((out[c] - self.measured[c]) ** 2) / self.sigma[c] ** 2
+                         for c in self.channels))
+
+    def residual_ratio(self, mu_s: float, mu_k: float, cfg: ReplayConfig) -> dict[str, float]:
+        """Channel -> :func:`slow_residual_ratio` of the replay at (mu_s, mu_k)."""
+        out = self.run(mu_s, mu_k)
+        return {c: slow_residual_ratio(out[c] - m, m, self.levels[c], self.fs, cfg)
+                for c, m in self.measured.items()}
+
+
+def start_up(record: Record, cfg: ReplayConfig, runner: FmuRunner | None = None) -> StartUp:
+    """The record's start-up for the replay.
+
+    Raises
+    ------
+    EstimationError
+        When the record cannot be replayed (:func:`replay_start`), is shorter than the window
+        or does not start at rest.
+    """
+    start = replay_start(record)
+    if record.duration < cfg.window:
+        raise EstimationError(f"the record lasts {record.duration:g} s; the replay fits the "
+                              f"first {cfg.window:g} s")
+    fs = float(record.sample_rate)
+    n = int(round(cfg.window * fs)) + 1
+    whole = {c: np.asarray(record.channel(c), float)
+             for c in ("omega_td", "tau_m", "tau_surface") if c in record.channels}
+    levels = {c: noise_level(x, fs) for c, x in whole.items()}
+    noise = {c: _sigma(levels[c], x, fs) for c, x in whole.items()}
+    omega_c = float(record.parameter("omega_c"))
+    omega_0 = float(np.median(whole["omega_td"][:n][:max(1, int(0.25 * fs))]))
+    if abs(omega_0) > omega_c + 3.0 * noise["omega_td"][0]:
+        raise EstimationError(f"the record does not start at rest (omega_td over the first "
+                              f"0.25 s: median {omega_0:.3g} rad/s, stick band {omega_c:.3g} "
+                              "rad/s): the replay starts from rest")
+    runner = runner or get_runner(cfg.fmu if cfg.fmu is not None else default_fmu("DrillString"))
+    return StartUp(runner, start, {c: x[:n] for c, x in whole.items()}, levels,
+                   {c: sigma for c, (sigma, _) in noise.items()}, fs, n,
+                   n * min(share for _, share in noise.values()))
+
+
+def _coarse_grid(mu_k: float, cfg: ReplayConfig) -> np.ndarray:
+    """mu_s from mu_k + coarse_step to ratio_max * mu_k [-]. np.arange accumulates the step
+    (its values differ from :func:`estimators.scan.coarse_grid`'s in the last bit), kept so
+    that the replay's numbers stay those measured in docs/hybrid.md."""
+    grid = np.arange(mu_k + cfg.coarse_step, cfg.ratio_max * mu_k + 1e-12, cfg.coarse_step)
+    if grid.size < 3:
+        raise EstimationError(f"mu_k = {mu_k:.4g} leaves fewer than 3 coarse trial values")
+    return grid
+
+
+def _passes(ratio: Mapping[str, float], cfg: ReplayConfig) -> bool:
+    return max(ratio.values()) <= cfg.residual_rejected
+
+
+def _scan_start_up(scan: Scan, replay: StartUp, mu_k: float, k_range: tuple[float, float],
+                   cfg: ReplayConfig) -> tuple[float, float, dict[str, float]]:
+    """The scan of the module docstring: (mu_k of the best fit's row, its mu_s, its residual
+    ratios)."""
+    lo_k, hi_k = k_range
+
+    def coarse(k: float) -> np.ndarray:
+        return _coarse_grid(k, cfg)
+
+    def fine(ks: Sequence[float], anchor: tuple[float, float], half: float) -> ScannedRow:
+        return scan.fine_rows(ks, anchor, cfg.fine_half_width, half, cfg.step,
+                              cfg.max_extensions)
+
+    # first at the RDF's mu_k, the most robust estimate there is of it
+    k_best = mu_k
+    m_0, _ = scan.coarse_rows([k_best], coarse)
+    mu_s = fine([k_best], (m_0, k_best), cfg.fine_half_width).plateau(cfg.plateau)
+    ratio = replay.residual_ratio(mu_s, k_best, cfg)
+    if not _passes(ratio, cfg) and hi_k > lo_k:
+        # not reproduced there: look for the mu_k within the RDF's interval that does
+        m_0, k_0 = scan.coarse_rows([lo_k, hi_k], coarse)
+        m = max(3, math.ceil((hi_k - lo_k) / (cfg.mu_k_spacing * mu_k)) + 1)
+        ks = sorted({float(k) for k in np.linspace(lo_k, hi_k, m)} - {k_best})
+        if k_0 != k_best:  # its first row sat in the valley of the RDF's mu_k
+            del scan.fine[k_best]
+        best = fine([k_0, *ks, mu_k], (m_0, k_0), 0.5 * cfg.fine_half_width)
+        k_best, mu_s = best.fixed, best.plateau(cfg.plateau)
+        ratio = replay.residual_ratio(mu_s, k_best, cfg)
+    elif _passes(ratio, cfg):
+        # rows across the interval, for the interval: the best mu_s jumps with mu_k (on
+        # the example well noise-free, 0.278 at mu_k 0.166, 0.316 at 0.167, 0.266 at
+        # 0.172 for the true 0.30 at 0.17), so the ends alone do not bound it
+        m = max(3, math.ceil((hi_k - lo_k) / (cfg.interval_spacing * mu_k)) + 1)
+        fine([float(k) for k in np.linspace(lo_k, hi_k, m)], (mu_s, k_best), cfg.row_half_width)
+    return k_best, mu_s, ratio
 
 
 def replay_fit(record: Record, mu_k: float, mu_k_interval: tuple[float, float],
@@ -288,121 +427,20 @@ def replay_fit(record: Record, mu_k: float, mu_k_interval: tuple[float, float],
     cfg = cfg or ReplayConfig()
     t0 = time.perf_counter()
     try:
-        start = replay_start(record)
-        if record.duration < cfg.window:
-            raise EstimationError(f"the record lasts {record.duration:g} s; the replay fits the "
-                                  f"first {cfg.window:g} s")
+        replay = start_up(record, cfg, runner)
     except EstimationError as exc:
         return ReplayFit(None, None, str(exc), runtime=time.perf_counter() - t0)
-    fs = float(record.sample_rate)
-    n = int(round(cfg.window * fs)) + 1
-    channels = tuple(c for c in ("omega_td", "tau_m", "tau_surface") if c in record.channels)
-    measured = {c: np.asarray(record.channel(c), float)[:n] for c in channels}
-    levels = {c: noise_level(np.asarray(record.channel(c), float), fs) for c in channels}
-    noise = {c: _sigma(levels[c], np.asarray(record.channel(c), float), fs) for c in channels}
-    omega_c = float(record.parameter("omega_c"))
-    sigma_w = noise["omega_td"][0]
-    omega_0 = float(np.median(measured["omega_td"][:max(1, int(0.25 * fs))]))
-    if abs(omega_0) > omega_c + 3.0 * sigma_w:
-        return ReplayFit(None, None, f"the record does not start at rest (omega_td over the first "
-                         f"0.25 s: median {omega_0:.3g} rad/s, stick band {omega_c:.3g} "
-                         "rad/s): the replay starts from rest", runtime=time.perf_counter() - t0)
-    n_eff = n * min(share for _, share in noise.values())
-    bound = CHI2_90 / n_eff
-    runner = runner or get_runner(cfg.fmu if cfg.fmu is not None else default_fmu("DrillString"))
-
-    def cost(mu_s: float, k: float) -> float:
-        out = runner.run({**start, "mu_s": float(mu_s), "mu_k": float(k)},
-                         stop_time=(n - 1) / fs, step=1.0 / fs, outputs=list(channels))
-        return float(sum(np.mean((out[c] - measured[c]) ** 2) / noise[c][0] ** 2
-                         for c in channels))
-
-    def scan(grid: np.ndarray, k: float) -> np.ndarray:
-        return np.array([cost(m, k) for m in grid])
-
     lo_k, hi_k = sorted((float(mu_k_interval[0]), float(mu_k_interval[1])))
     lo_k, hi_k = min(lo_k, mu_k), max(hi_k, mu_k)
-    coarse: dict[float, tuple[np.ndarray, np.ndarray]] = {}
-    rows: dict[float, tuple[np.ndarray, np.ndarray]] = {}
-
-    def coarse_scan(k: float) -> None:
-        grid = np.arange(k + cfg.coarse_step, cfg.ratio_max * k + 1e-12, cfg.coarse_step)
-        if grid.size < 3:
-            raise EstimationError(f"mu_k = {k:.4g} leaves fewer than 3 coarse trial values")
-        coarse[k] = (grid, scan(grid, k))
-
-    def fine_row(k: float, centre: float, half: float) -> tuple[np.ndarray, np.ndarray]:
-        """A fine row around ``centre``, extended while its minimum is on an edge (mu_s moves
-        with mu_k, not always in proportion)."""
-        g = _grid(centre, half, cfg.step, k)
-        c = scan(g, k)
-        width = max(1, int(round(half / cfg.step)))
-        for _ in range(cfg.max_extensions):
-            i = int(np.argmin(c))
-            if 0 < i < g.size - 1:
-                break
-            if i == 0:
-                more = g[0] - cfg.step * np.arange(width, 0, -1)
-                more = more[more > k]
-                if more.size == 0:
-                    break
-                g, c = np.r_[more, g], np.r_[scan(more, k), c]
-            else:
-                more = g[-1] + cfg.step * np.arange(1, width + 1)
-                g, c = np.r_[g, more], np.r_[c, scan(more, k)]
-        return g, c
-
-    def fine_rows(ks: Any, k_0: float, m_0: float, half: float) -> float:
-        """Fine rows at ``ks`` around m_0 scaled from k_0 (``fine_half_width`` on k_0's row,
-        ``half`` on the others); returns the best row's mu_k."""
-        for k in ks:
-            if k not in rows:
-                rows[k] = fine_row(k, m_0 * k / k_0, cfg.fine_half_width if k == k_0 else half)
-        return min(rows, key=lambda k: float(np.min(rows[k][1])))
-
-    def residual(mu_s: float, k: float) -> dict[str, float]:
-        best = runner.run({**start, "mu_s": mu_s, "mu_k": k}, stop_time=(n - 1) / fs,
-                          step=1.0 / fs, outputs=list(channels))
-        return {c: slow_residual_ratio(best[c] - measured[c], measured[c], levels[c], fs, cfg)
-                for c in channels}
-
-    def passes(ratio: Mapping[str, float]) -> bool:
-        return max(ratio.values()) <= cfg.residual_rejected
-
+    scan = Scan(CostCache(replay.cost))
     try:
-        # first at the RDF's mu_k, the most robust estimate there is of it
-        k_best = float(mu_k)
-        coarse_scan(k_best)
-        m_0 = float(coarse[k_best][0][int(np.argmin(coarse[k_best][1]))])
-        fine_rows([k_best], k_best, m_0, cfg.fine_half_width)
-        mu_s = best_plateau(rows[k_best][0], rows[k_best][1], cfg.plateau)
-        ratio = residual(mu_s, k_best)
-        if not passes(ratio) and hi_k > lo_k:
-            # not reproduced there: look for the mu_k within the RDF's interval that does
-            coarse_scan(lo_k)
-            coarse_scan(hi_k)
-            k_0 = min(coarse, key=lambda k: float(np.min(coarse[k][1])))
-            m_0 = float(coarse[k_0][0][int(np.argmin(coarse[k_0][1]))])
-            m = max(3, math.ceil((hi_k - lo_k) / (cfg.mu_k_spacing * mu_k)) + 1)
-            ks = sorted({float(k) for k in np.linspace(lo_k, hi_k, m)} - {k_best})
-            if k_0 != k_best:  # its first row sat in the valley of the RDF's mu_k
-                del rows[k_best]
-            k_best = fine_rows([k_0, *ks, float(mu_k)], k_0, m_0, 0.5 * cfg.fine_half_width)
-            mu_s = best_plateau(rows[k_best][0], rows[k_best][1], cfg.plateau)
-            ratio = residual(mu_s, k_best)
-        elif passes(ratio):
-            # rows across the interval, for the interval: the best mu_s jumps with mu_k (on
-            # the example well noise-free, 0.278 at mu_k 0.166, 0.316 at 0.167, 0.266 at
-            # 0.172 for the true 0.30 at 0.17), so the ends alone do not bound it
-            m = max(3, math.ceil((hi_k - lo_k) / (cfg.interval_spacing * mu_k)) + 1)
-            fine_rows([float(k) for k in np.linspace(lo_k, hi_k, m)], k_best, mu_s,
-                      cfg.row_half_width)
+        k_best, mu_s, ratio = _scan_start_up(scan, replay, float(mu_k), (lo_k, hi_k), cfg)
     except (FmuError, EstimationError) as exc:
         return ReplayFit(None, None, f"the replay failed: {exc}", runtime=time.perf_counter() - t0)
-    fit = ReplayFit(None, None, "", ratio, rows, coarse, channels, time.perf_counter() - t0,
-                    mu_k=k_best)
-    worst = max(ratio, key=ratio.__getitem__)
-    if not passes(ratio):
+    fit = ReplayFit(None, None, "", ratio, scan.fine, scan.coarse, replay.channels,
+                    time.perf_counter() - t0, mu_k=k_best)
+    if not _passes(ratio, cfg):
+        worst = max(ratio, key=ratio.__getitem__)
         fit.reason = (f"the best replay does not reproduce the record's start-up: its {worst} "
                       f"residual below {cfg.gate_hz:g} Hz holds {ratio[worst]:.1f} times what the "
                       f"noise explains (at most {cfg.residual_rejected:g}); the model, the string "
@@ -411,36 +449,11 @@ def replay_fit(record: Record, mu_k: float, mu_k_interval: tuple[float, float],
         return fit
     # each mu_k row's likelihood set (mu_k ranges over the RDF's interval), and any coarse trial
     # as good as the best: another basin that fits as well must lie inside the interval
-    j_best = float(np.min(rows[k_best][1]))
-    lo, hi = mu_s, mu_s
-    open_below = open_above = False
-    for g, c in rows.values():
-        inside = c <= float(np.min(c)) + bound
-        lo, hi = min(lo, float(g[inside].min())), max(hi, float(g[inside].max()))
-        open_below, open_above = open_below or bool(inside[0]), open_above or bool(inside[-1])
-    for g, c in coarse.values():
-        inside = np.flatnonzero(c <= j_best + bound)
-        if inside.size == 0:
-            continue
-        first, last = int(inside[0]), int(inside[-1])
-        # a fine row whose set reaches its edge does not bound the interval there (a flat
-        # cost, e.g. no stick-slip after the breakaway): it then reaches the first coarse
-        # trial outside the set, where the bound is known to be crossed
-        if open_below:
-            first = max(first - 1, 0)
-        if open_above:
-            last = min(last + 1, g.size - 1)
-        lo, hi = min(lo, float(g[first])), max(hi, float(g[last]))
+    found = scan.result(k_best, cfg.plateau, CHI2_90 / replay.n_eff)
     # the scan's resolution: the grid's half step, and the plateau structure's own bias
-    margin = 0.5 * cfg.step + cfg.systematic * mu_s
-    fit.mu_s, fit.interval = mu_s, (lo - margin, hi + margin)
+    margin = 0.5 * cfg.step + cfg.systematic * found.mu_s
+    fit.mu_s, fit.interval = found.mu_s, (found.interval[0] - margin, found.interval[1] + margin)
     return fit
-
-
-def _grid(centre: float, half_width: float, step: float, mu_k: float) -> np.ndarray:
-    """``centre +- half_width`` in ``step``, kept above mu_k (mu_s >= mu_k)."""
-    g = centre + step * np.arange(-round(half_width / step), round(half_width / step) + 1)
-    return g[g > mu_k]
 
 
 def replay_candidate(record: Record, mu_k: float, mu_k_interval: tuple[float, float],
@@ -458,5 +471,5 @@ def replay_candidate(record: Record, mu_k: float, mu_k_interval: tuple[float, fl
             summary)
 
 
-__all__ = ["REPLAY_SOURCE", "ReplayConfig", "ReplayFit", "replay_candidate", "replay_fit",
-           "replay_start"]
+__all__ = ["REPLAY_SOURCE", "ReplayConfig", "ReplayFit", "StartUp", "replay_candidate",
+           "replay_fit", "replay_start", "start_up"]
