@@ -15,7 +15,7 @@ a 120 s record, at 30 dB (its start-up stage's local scan), under zTorque and on
 rotation, the ML estimator on steady rotation.
 Every float is kept as its 64-bit ``repr`` (arrays as a SHA-256 of their bytes, shape and
 dtype), wall times left out. ``compare`` prints each key that differs and exits 1 if any does.
-It takes about 15 minutes on one core.
+``save`` takes about 75 s.
 """
 
 from __future__ import annotations
