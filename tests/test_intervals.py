@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import harness
-from estimators.base import FrictionEstimate
+from estimators.base import Findings, FrictionEstimate
 from estimators.calibration import IntervalCalibration, conformal_quantiles, shipped
 from estimators.rdf import estimate as rdf_estimate
 from estimators.rdf.uncertainty import Z, mean_variance, sandwich
@@ -29,6 +29,19 @@ def test_contract_requires_an_interval_for_every_returned_parameter():
                          reasons={"mu_s": "steady"})
     assert e.as_dict()["intervals"] == {"mu_k": [0.19, 0.21]}
     assert e.as_dict()["reasons"] == {"mu_s": "steady"} and e.level == 0.9
+
+
+def test_a_withheld_value_is_none_with_its_reason_and_kept_for_the_diagnostics():
+    found = Findings({"mu_s": 0.31, "mu_k": 0.18})
+    assert found.returned == {"mu_s": 0.31, "mu_k": 0.18} and found.reasons == {}
+    assert found.unidentified() == {"mu_s_unidentified": None, "mu_k_unidentified": None}
+    found.withhold("mu_s", "steady rotation")
+    found.withhold(("mu_s", "mu_k"), "too short")  # the later reason replaces the earlier
+    assert found.returned == {"mu_s": None, "mu_k": None}
+    assert found.reasons == {"mu_s": "too short", "mu_k": "too short"}
+    assert found.unidentified() == {"mu_s_unidentified": 0.31, "mu_k_unidentified": 0.18}
+    with pytest.raises(KeyError, match="omega_c"):
+        found.withhold("omega_c", "not estimated")
 
 
 def test_conformal_quantiles_by_hand():
