@@ -1,4 +1,5 @@
-"""The three layers and their one direction: harness (library) <- estimators <- workflows (app).
+"""The three layers and their one direction: harness (library) <- estimators <- workflows (app);
+inside estimators, the shared modules (directly in estimators/) import no method's folder.
 
 Every import statement of every module is read with ``ast`` (function-local imports, imports
 under ``if``/``try`` included); an import of a package from a higher layer is an upward edge
