@@ -3,7 +3,7 @@
   fmiVersion="2.0"
   modelName="DrillString"
   guid="{b19c5a56-eafb-4b3f-94c5-07eaa3ecfa87}"
-  description="Torsional dynamics of a deep drill string off bottom (Auriol, Shor, Niculescu, Kazemi, eqs. 1-7): wave equation in Riemann invariants on an exact characteristic grid, Coulomb side-force friction as an inclusion, multi-section string, normal force from a well survey, PI top drive"
+  description="Torsional dynamics of a deep drill string, off bottom or with a given torque at the bit (Auriol, Shor, Niculescu, Kazemi, eqs. 1-7): wave equation in Riemann invariants on an exact characteristic grid, Coulomb side-force friction as an inclusion, multi-section string, normal force from a well survey, PI top drive or an imposed top-drive speed"
   author="drill-string friction estimation project"
   version="0.1.0"
   generationTool="hand-written XML; C variable table generated from it by fmu_src/gen_vars.py"
@@ -89,6 +89,7 @@
         <Item name="softTorque" value="2" description="PI speed controller whose reference is lowered by the surface torque band-passed around the stick-slip frequency over softTorqueImpedance: the top drive absorbs torsional waves near that frequency"/>
         <Item name="zTorque" value="3" description="PI speed controller whose reference is lowered by the high-passed surface torque over zTorqueImpedance: the top drive answers the string with the pipe's characteristic impedance, a wave absorber"/>
         <Item name="switching" value="4" description="Paper section VI-B: pi (stage 1, breaks the string free) until every node rotates faster than omega_c, then zTorque (stage 2: constant mu_k disturbance, the waves absorbed); controlStage tells which"/>
+        <Item name="speedInput" value="5" description="Top-drive speed from the input omega_td_in (a measured speed trace), imposed at the top of the string instead of the top drive's equation; tau_m is the motor torque the top drive's balance implies, tau_surface + J_TD*d(omega_td)/dt"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -370,7 +371,7 @@
     </ScalarVariable>
     <!-- 54 -->
     <ScalarVariable name="controlMode" valueReference="124" causality="parameter" variability="fixed"
-      description="pi: the PI controller drives the top drive to omega_sp; torqueInput: the motor torque is tau_m_in; softTorque, zTorque: stick-slip mitigation by torque feedback into the PI's reference; switching: pi until the whole string is kinetic, then zTorque">
+      description="pi: the PI controller drives the top drive to omega_sp; torqueInput: the motor torque is tau_m_in; softTorque, zTorque: stick-slip mitigation by torque feedback into the PI's reference; switching: pi until the whole string is kinetic, then zTorque; speedInput: the top drive's speed is omega_td_in">
       <Enumeration declaredType="ControlMode" start="0"/>
     </ScalarVariable>
     <!-- 55 -->
@@ -405,7 +406,7 @@
     </ScalarVariable>
     <!-- 61 -->
     <ScalarVariable name="tau_m" valueReference="301" causality="output" variability="continuous"
-      description="Motor torque applied over the last solver step">
+      description="Motor torque applied over the last solver step (speedInput: the torque the top drive's balance implies over it, tau_surface + J_TD*(change of omega_td)/solverStep, tau_surface held over the step as the top drive's explicit step holds it in the other modes)">
       <Real declaredType="Torque"/>
     </ScalarVariable>
     <!-- 62 -->
@@ -542,6 +543,16 @@
     <ScalarVariable name="torsionalModeFrequency" valueReference="405" causality="calculatedParameter" variability="fixed" initial="calculated"
       description="Lowest torsional natural frequency of the string with the top held and the bit free">
       <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- 89 -->
+    <ScalarVariable name="omega_td_in" valueReference="202" causality="input" variability="continuous"
+      description="Top-drive speed imposed at the top of the string (controlMode = speedInput). Interpolated, not held: the value set before the communication step from t to t+h is the speed at t+h, reached linearly from the top drive's speed at t (at rest at the start time), so its derivative over the step is (omega_td_in - omega_td(t))/h; a replay of a sampled trace sets the sample of t+h, a master that sets the latest measurement (of t) gets the trace one communication step late">
+      <Real declaredType="AngularVelocity" min="-1000.0" max="1000.0" start="0.0"/>
+    </ScalarVariable>
+    <!-- 90 -->
+    <ScalarVariable name="tau_bit" valueReference="203" causality="input" variability="continuous"
+      description="Torque at the bit: the boundary condition tau(t,L) = tau_bit, held over each communication step; 0 = off bottom (the default). Positive opposes forward rotation (the rock's resisting torque as the string transmits it to the bit: in steady forward rotation tau_surface is the off-bottom torque plus tau_bit). A given torque, not a bit-rock law: it acts whatever the bit's speed">
+      <Real declaredType="Torque" min="-1000000000.0" max="1000000000.0" start="0.0"/>
     </ScalarVariable>
   </ModelVariables>
 

@@ -30,8 +30,9 @@ struct DsString {
     Interface iface[DS_MAX_SECTIONS - 1];
     double dt;
     double mu_s, mu_k, omega_c, damp; /* damp = exp(-k_t*dt) */
+    double tau_bit;                   /* torque at the bit tau(t,L) [N*m]; 0 = off bottom */
     DsSimdPath simd;                  /* the step loop's compiled variant (not state) */
-    double Z_top;
+    double Z_top, Z_bit;     /* impedances of the top and the bottom section */
     /* parity-split node storage: node i lives at [i & 1][i >> 1] */
     double *a[2], *b[2];     /* alpha leaving the node downwards, beta leaving it upwards */
     double *fric[2];         /* speed lost per step per unit friction factor [rad/s] */
@@ -288,6 +289,7 @@ DsString *ds_string_create(const DsStringConfig *cfg, const DsSurvey *survey,
     }
     s->md[nn - 1] = md_top; /* exact bit depth, free of summation rounding */
     s->Z_top = s->grid[0].Z;
+    s->Z_bit = s->grid[ns - 1].Z;
 
     /* Normal force, from the bit up (the soft-string tension is zero at the bit, off bottom).
      * A node stands for half a grid step on each side that lies in the string; an interface
@@ -473,12 +475,18 @@ static inline int step_impl(DsString *s, double omega_top, const DsInjection *in
         B[i >> 1] = w - tau / f->ZL + ib + inj->iface_beta; /* beta above */
     }
 
-    /* bit, off bottom: tau(t,L) = 0 so beta = alpha */
+    /* bit: tau(t,L) = tau_bit, so omega = alpha_in - tau_bit/Z, then the source, then
+     * alpha, beta = omega +- tau_bit/Z. Off bottom (tau_bit = 0) beta = alpha: the terms
+     * +-0.0 change no number (omega is never -0.0 after apply_friction), so the off-bottom
+     * results do not depend on them. The observer's injection adds alpha's term to both
+     * (the observer's bit is off bottom). */
     if ((N & 1) == par) {
-        double w0 = Ao[(N - 1) >> 1];
+        const double d_bit = s->tau_bit / s->Z_bit;
+        double w0 = Ao[(N - 1) >> 1] - d_bit;
         flag_node(w0 * damp, wc, which, &in_band, &below);
         double w = apply_source(w0, F[N >> 1], mu_s, mu_k, wc, damp);
-        A[N >> 1] = B[N >> 1] = w + ia;
+        A[N >> 1] = w + d_bit + ia;
+        B[N >> 1] = w - d_bit + ia;
     }
 
     /* top: the node moves with the top drive; alpha(t,0) = 2*omega_td - beta(t,0) */
@@ -548,6 +556,9 @@ void ds_string_set_friction(DsString *s, double mu_s, double mu_k)
     s->mu_k = mu_k;
 }
 
+void ds_string_set_bit_torque(DsString *s, double tau_bit) { s->tau_bit = tau_bit; }
+double ds_string_bit_torque(const DsString *s) { return s->tau_bit; }
+
 /* ---------------------------------------------------------------- queries */
 
 double ds_string_dt(const DsString *s) { return s->dt; }
@@ -588,7 +599,8 @@ double ds_string_node_tau(const DsString *s, int i)
 {
     int m = iface_index(s, i);
     if (m >= 0) return s->iface[m].ZL * (s->iface_omega[m] - s->b[i & 1][i >> 1]);
-    if (i == s->n_nodes - 1) return 0.0;
+    /* the bit too: its invariants hold the torque of its last update (off bottom alpha =
+     * beta, so +0.0) */
     return 0.5 * section_Z_of_node(s, i) * (s->a[i & 1][i >> 1] - s->b[i & 1][i >> 1]);
 }
 
@@ -680,7 +692,8 @@ DsStringSummary ds_string_summary(const DsString *s)
 double ds_string_omega_bit(const DsString *s)
 {
     const int N = s->n_nodes - 1;
-    return s->a[N & 1][N >> 1];
+    /* off bottom alpha = beta, and the mean of two equal numbers is each of them */
+    return 0.5 * (s->a[N & 1][N >> 1] + s->b[N & 1][N >> 1]);
 }
 
 double ds_string_energy(const DsString *s)
@@ -707,8 +720,12 @@ double ds_string_energy(const DsString *s)
         e += 0.25 * s->Z_top * dt * (a * a + b * b);
     }
     if ((N & 1) == par) {
-        double a = s->a[par][N >> 1];
-        e += 0.25 * s->grid[s->n_sec - 1].Z * dt * 2.0 * a * a;
+        /* (alpha^2 + beta^2)/2 = omega^2 + (tau/Z)^2; off bottom alpha = beta, so omega is
+         * alpha, the torque term +0.0 and the sum the same number as 2*alpha^2 gave */
+        const double a = s->a[par][N >> 1], b = s->b[par][N >> 1];
+        const double w = 0.5 * (a + b), d = 0.5 * (a - b);
+        const double c = 0.25 * s->grid[s->n_sec - 1].Z * dt * 2.0;
+        e += c * w * w + c * d * d;
     }
     for (int m = 0; m < s->n_sec - 1; m++) {
         const Interface *f = &s->iface[m];
@@ -762,7 +779,7 @@ void ds_string_state_save(const DsString *s, void *buf)
     *p++ = s->beta_top;
     *p++ = s->mu_s;
     *p++ = s->mu_k;
-    *p++ = 0.0;
+    *p++ = s->tau_bit;
     memcpy(p, s->iface_omega, sizeof s->iface_omega);
 }
 
@@ -779,6 +796,6 @@ void ds_string_state_load(DsString *s, const void *buf)
     s->beta_top = *p++;
     s->mu_s = *p++;
     s->mu_k = *p++;
-    p++;
+    s->tau_bit = *p++;
     memcpy(s->iface_omega, p, sizeof s->iface_omega);
 }

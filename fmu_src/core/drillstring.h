@@ -120,6 +120,14 @@ double ds_string_coulomb_scale(const DsString *s);
 /* The friction factors may change between steps (adaptive observer). */
 void ds_string_set_friction(DsString *s, double mu_s, double mu_k);
 
+/* Torque at the bit tau(t,L) [N*m] from the next step on: the boundary condition at the bit
+ * (0, the default, is off bottom). Positive opposes forward rotation (the rock's resisting
+ * torque, which the string transmits to the bit: in steady forward rotation the surface torque
+ * is the off-bottom torque plus tau_bit). It is a given torque, not a bit-rock law: it acts
+ * whatever the bit's speed. Part of the state (ds_string_state_save). */
+void ds_string_set_bit_torque(DsString *s, double tau_bit);
+double ds_string_bit_torque(const DsString *s);
+
 double ds_string_dt(const DsString *s);
 double ds_string_omega_c(const DsString *s);
 long ds_string_steps_taken(const DsString *s);

@@ -105,8 +105,8 @@ int ds_rig_init(DsRig *rig, DsString *string, const DsTopDriveConfig *td, DsCont
     }
     if ((int)mode < 0 || (int)mode >= DS_CONTROL_N_MODES) {
         snprintf(err, errlen,
-                 "controlMode = %d is not 0 (pi), 1 (torqueInput), 2 (softTorque), 3 (zTorque) "
-                 "or 4 (switching)",
+                 "controlMode = %d is not 0 (pi), 1 (torqueInput), 2 (softTorque), 3 (zTorque), "
+                 "4 (switching) or 5 (speedInput)",
                  (int)mode);
         return -1;
     }
@@ -149,7 +149,8 @@ int ds_rig_init(DsRig *rig, DsString *string, const DsTopDriveConfig *td, DsCont
     if (mode == DS_CONTROL_PI) stiff += td->kp;
     if (uses_feedback(mode)) stiff += td->kp * (1.0 + Z / rig->z_fb);
     const double j_min = 4.0 * dt * stiff;
-    if (td->J < j_min) {
+    /* an imposed speed has no top-drive equation to step: J_TD only enters its motor torque */
+    if (mode != DS_CONTROL_SPEED_INPUT && td->J < j_min) {
         if (uses_feedback(mode))
             snprintf(err, errlen,
                      "J_TD = %g kg.m2 is below the limit %g kg.m2 of the explicit top-drive "
@@ -183,6 +184,8 @@ double ds_rig_motor_torque(const DsRig *rig, double omega_sp, double tau_m_in)
     switch (rig->mode) {
     case DS_CONTROL_TORQUE_INPUT:
         return tau_m_in;
+    case DS_CONTROL_SPEED_INPUT:
+        return rig->tau_m; /* what the last step's imposed speed change implied */
     case DS_CONTROL_PI:
         return ds_topdrive_pi_torque(&rig->td, omega_sp);
     default:
@@ -217,8 +220,36 @@ static void bumpless(DsRig *rig, int to_feedback)
     rig->td.integ += to_feedback ? shift : -shift;
 }
 
+void ds_rig_speed_target(DsRig *rig, double omega_td, double steps)
+{
+    rig->ramp_from = rig->td.omega;
+    rig->ramp_to = omega_td;
+    rig->ramp_steps = steps;
+    rig->ramp_done = 0;
+}
+
+/* Speed input: the ramp's next speed imposed at the top; the motor torque the top drive's
+ * balance J_TD*d(omega_td)/dt = tau_m - tau_surface implies over the step. */
+static void step_speed(DsRig *rig)
+{
+    rig->ramp_done++;
+    const double f = (double)rig->ramp_done >= rig->ramp_steps
+                         ? 1.0
+                         : (double)rig->ramp_done / rig->ramp_steps;
+    /* (1 - f)*from + f*to is to itself at f = 1: the ramp ends on the input exactly */
+    const double omega = (1.0 - f) * rig->ramp_from + f * rig->ramp_to;
+    const double tau_s = ds_string_tau_top(rig->string);
+    rig->tau_m = tau_s + rig->td.cfg.J * (omega - rig->td.omega) / rig->td.dt;
+    rig->td.omega = omega;
+    ds_string_step(rig->string, omega, NULL);
+}
+
 void ds_rig_step(DsRig *rig, double omega_sp, double tau_m_in)
 {
+    if (rig->mode == DS_CONTROL_SPEED_INPUT) {
+        step_speed(rig);
+        return;
+    }
     const double tau_s = ds_string_tau_top(rig->string);
     if (uses_feedback(rig->mode)) update_feedback(rig, tau_s);
     const double tau_m = ds_rig_motor_torque(rig, omega_sp, tau_m_in);
@@ -253,7 +284,7 @@ void ds_rig_step(DsRig *rig, double omega_sp, double tau_m_in)
 
 /* ---------------------------------------------------------------- state */
 
-#define RIG_STATE_N 10
+#define RIG_STATE_N 14
 
 size_t ds_rig_state_size(void) { return sizeof(DsTopDrive) + RIG_STATE_N * sizeof(double); }
 
@@ -264,7 +295,9 @@ void ds_rig_state_save(const DsRig *rig, void *buf)
     p += sizeof(DsTopDrive);
     const double d[RIG_STATE_N] = {rig->tau_m, rig->hp_low, rig->bp_u1, rig->bp_u2,
                                    rig->bp_y1, rig->bp_y2, rig->feedback, (double)rig->stage,
-                                   (double)rig->kinetic_prev, (double)rig->switches};
+                                   (double)rig->kinetic_prev, (double)rig->switches,
+                                   rig->ramp_from, rig->ramp_to, rig->ramp_steps,
+                                   (double)rig->ramp_done};
     memcpy(p, d, sizeof d);
 }
 
@@ -286,4 +319,8 @@ void ds_rig_state_load(DsRig *rig, const void *buf)
     rig->stage = rig->mode != DS_CONTROL_SWITCHING ? 0 : d[7] == 2.0 ? 2 : 1;
     rig->kinetic_prev = d[8] == 1.0;
     rig->switches = d[9] >= 0.0 && d[9] < 1e15 ? (long)d[9] : 0;
+    rig->ramp_from = d[10];
+    rig->ramp_to = d[11];
+    rig->ramp_steps = d[12];
+    rig->ramp_done = d[13] >= 0.0 && d[13] < 1e15 ? (long)d[13] : 0;
 }

@@ -16,7 +16,11 @@
  *                 solver's own state), then Z_TORQUE (stage 2), which absorbs the breakaway
  *                 waves; in stage 2 the Coulomb disturbance is the constant mu_k torque. Back
  *                 to stage 1 should a node fall into the stick band. The transfers are
- *                 bumpless (the PI integral moves so that the motor torque is continuous). */
+ *                 bumpless (the PI integral moves so that the motor torque is continuous);
+ *   SPEED_INPUT   the top drive's speed from outside (a measured speed trace): imposed at the
+ *                 top of the string instead of the top drive's equation; the motor torque
+ *                 is then what the top drive's balance implies,
+ *                 tau_m = tau_surface + J_TD*d(omega_td)/dt. */
 #ifndef DS_RIG_H
 #define DS_RIG_H
 
@@ -30,9 +34,10 @@ typedef enum {
     DS_CONTROL_TORQUE_INPUT = 1,
     DS_CONTROL_SOFT_TORQUE = 2,
     DS_CONTROL_Z_TORQUE = 3,
-    DS_CONTROL_SWITCHING = 4
+    DS_CONTROL_SWITCHING = 4,
+    DS_CONTROL_SPEED_INPUT = 5
 } DsControlMode;
-#define DS_CONTROL_N_MODES 5
+#define DS_CONTROL_N_MODES 6
 
 /* Parameters of the stick-slip mitigation modes. A value 0 where allowed means "from the
  * string": the drill pipe's (top section's) characteristic impedance Z = J*sqrt(G*rho), the
@@ -66,6 +71,10 @@ typedef struct DsRig {
     int stage;           /* switching: 1 (PI) or 2 (zTorque); other modes: 0 */
     int kinetic_prev;    /* switching: the previous step's nodes were all kinetic */
     long switches;       /* switching: stage changes so far */
+    /* speed input: the top drive's speed moves linearly from ramp_from to ramp_to over
+     * ramp_steps solver steps (ds_rig_speed_target), ramp_done of them taken */
+    double ramp_from, ramp_to, ramp_steps;
+    long ramp_done;
 } DsRig;
 
 /* Validate the top-drive and mitigation settings against the string's grid (explicit
@@ -75,8 +84,16 @@ int ds_rig_init(DsRig *rig, DsString *string, const DsTopDriveConfig *td, DsCont
                 const DsMitigationConfig *mit, char *err, size_t errlen);
 
 /* One solver step with the set-point omega_sp [rad/s] (controller modes) or motor torque
- * tau_m_in [N*m] (torque input), both held over the step. */
+ * tau_m_in [N*m] (torque input), both held over the step; under speed input the next speed of
+ * the ramp ds_rig_speed_target set (both arguments unused). */
 void ds_rig_step(DsRig *rig, double omega_sp, double tau_m_in);
+
+/* Speed input: from the top drive's present speed, move linearly to omega_td [rad/s] over the
+ * next `steps` solver steps (a real number: the step k after this call has the speed at
+ * fraction min(k/steps, 1) of the way; steps <= 0 gives omega_td at once), then hold it.
+ * Over each solver step the motor torque is tau_surface (held, as the top drive's explicit
+ * step has it in the other modes) + J_TD*(speed change)/dt. */
+void ds_rig_speed_target(DsRig *rig, double omega_td, double steps);
 
 /* Motor torque at the current time [N*m]. */
 double ds_rig_motor_torque(const DsRig *rig, double omega_sp, double tau_m_in);

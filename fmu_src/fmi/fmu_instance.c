@@ -8,7 +8,8 @@
  * real outputs are interpolated linearly between them, and a later step that ends before the
  * solver time interpolates again without stepping. Inputs are held over each solver step
  * (a solver step that straddles a communication point uses the inputs set before the step in
- * which it was taken). */
+ * which it was taken); a model may instead interpolate an input over the communication
+ * step, told where the step ends (FmuModel.interval). */
 #include "fmu_instance.h"
 
 #include <math.h>
@@ -563,6 +564,9 @@ FmuStatus fmu_do_step(FmuInstance *in, const char *fn, double t, double h)
     double frac = steps - (double)(n_target - 1); /* weight of grid time n_target */
     const int on_grid = fabs(steps - (double)n_target) <= 1e-6;
     if (on_grid) frac = 1.0;
+    if (in->m->interval)
+        in->m->interval(in->model, in->vars,
+                        on_grid ? (double)(n_target - in->n_done) : steps - (double)in->n_done);
     while (in->n_done < n_target) {
         if (in->n_done == n_target - 1 && !on_grid) {
             snapshot(in, in->snap_prev, 0);

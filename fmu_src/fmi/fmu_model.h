@@ -80,6 +80,12 @@ typedef struct FmuModel {
     double (*solver_step)(const void *model);
     /* One solver step with the inputs in vars held. */
     void (*step)(void *model, const void *vars);
+    /* Optional (NULL: none). Called at the start of each communication step, before its
+     * solver steps, with the inputs just set in vars and the number of solver steps from the
+     * model's present time to the end of the communication step (a real number: the end may
+     * fall between grid times; 0 or less when the solver is already past it). For a model
+     * that interpolates an input over the communication step instead of holding it. */
+    void (*interval)(void *model, const void *vars, double steps);
     /* Write outputs and calculated parameters into vars. wanted is NULL (write them all) or
      * a map over the variable struct's bytes: wanted[offsetof(field)] is nonzero for the
      * outputs the caller will read from this evaluation. A model may then leave the others

@@ -47,7 +47,18 @@ static void step(void *mp, const void *vp)
 {
     Model *m = mp;
     const DrillStringVars *v = vp;
+    ds_string_set_bit_torque(m->string, v->tau_bit);
     ds_rig_step(&m->rig, v->omega_sp, v->tau_m_in);
+}
+
+/* controlMode = speedInput: omega_td_in is the speed at the end of the communication step,
+ * reached linearly from the top drive's speed at its start (modelDescription/DrillString.xml,
+ * omega_td_in) */
+static void interval(void *mp, const void *vp, double steps)
+{
+    Model *m = mp;
+    const DrillStringVars *v = vp;
+    if (m->rig.mode == DS_CONTROL_SPEED_INPUT) ds_rig_speed_target(&m->rig, v->omega_td_in, steps);
 }
 
 static void outputs(const void *mp, void *vp, const unsigned char *wanted)
@@ -108,4 +119,4 @@ static void release(void *mp)
     ds_string_free(m->string, &m->base.al);
 }
 
-MODEL_DEFINE(DrillStringVars, DRILLSTRING_TABLES, mu_s, mu_k)
+MODEL_DEFINE(DrillStringVars, DRILLSTRING_TABLES, mu_s, mu_k, interval)

@@ -173,4 +173,4 @@ static void release(void *mp)
 }
 
 /* The string is checked with the initial guesses as its friction factors. */
-MODEL_DEFINE(FrictionObserverVars, FRICTIONOBSERVER_TABLES, mu_s_0, mu_k_0)
+MODEL_DEFINE(FrictionObserverVars, FRICTIONOBSERVER_TABLES, mu_s_0, mu_k_0, NULL)

@@ -78,8 +78,9 @@ void model_destroy(void *model, ModelRelease *release);
 
 /* The end of a string model's file, over its Model type (ModelBase first) and its build() and
  * release(): the FmuModel callbacks create() and destroy() (fmu_model.h names them), the table
- * and fmu_model(). mu_s, mu_k: the members of vars_type the string's friction factors are. */
-#define MODEL_DEFINE(vars_type, tables, mu_s, mu_k)                                          \
+ * and fmu_model(). mu_s, mu_k: the members of vars_type the string's friction factors are;
+ * interval_fn: the model's FmuModel.interval, or NULL. */
+#define MODEL_DEFINE(vars_type, tables, mu_s, mu_k, interval_fn)                             \
     static void destroy(void *mp, const FmuEnv *env)                                         \
     {                                                                                        \
         (void)env;                                                                           \
@@ -90,7 +91,7 @@ void model_destroy(void *model, ModelRelease *release);
         const ModelStringParams sp = MODEL_STRING_PARAMS((const vars_type *)vp, mu_s, mu_k); \
         return model_create(env, sizeof(Model), &sp, vp, build, release);                    \
     }                                                                                        \
-    static const FmuModel MODEL = {tables, FMU_MODEL_CALLBACKS};                             \
+    static const FmuModel MODEL = {tables, FMU_MODEL_CALLBACKS, .interval = interval_fn};    \
     const FmuModel *fmu_model(void) { return &MODEL; }
 
 void model_log_grid(const DsString *s, const FmuEnv *env);

@@ -8,6 +8,7 @@
  *   d. validation messages of ds_string_create
  *   e. the control modes (test_control_modes)
  *   f. the step loop's compiled variants (baseline, AVX2) agree bit for bit
+ *   g. the bit torque (static balance, strain energy, state) and the speed input's ramp
  */
 #define _POSIX_C_SOURCE 200809L /* mkdtemp, unlink, rmdir for the temporary CSV files */
 
@@ -590,8 +591,8 @@ static void test_control_modes(void)
     ds_string_free(probe, &AL);
     ds_survey_free(&sv, &AL);
 
-    static const char *names[DS_CONTROL_N_MODES] = {"pi", "torqueInput", "softTorque",
-                                                    "zTorque", "switching"};
+    static const char *names[DS_CONTROL_N_MODES] = {"pi",      "torqueInput", "softTorque",
+                                                    "zTorque", "switching",   "speedInput"};
     for (int mode = 0; mode < DS_CONTROL_N_MODES; mode++) {
         DsString *s = make_string(&cfg, &sv);
         char err[512];
@@ -609,6 +610,9 @@ static void test_control_modes(void)
         size_t size = ds_string_state_size(s) + ds_rig_state_size();
         unsigned char *blob = malloc(size), *blob2 = malloc(size);
         double w_saved = 0.0;
+        /* speed input: 60 rpm reached over the first second (the ramp is rig state too) */
+        if (mode == DS_CONTROL_SPEED_INPUT)
+            ds_rig_speed_target(&rig, 6.283185307179586, 1.0 / ds_string_dt(s));
         for (long k = 0; k < n; k++) {
             ds_rig_step(&rig, 6.283185307179586, 15000.0);
             if (k == n / 2) {
@@ -710,6 +714,82 @@ static void test_simd_paths(void)
     }
 }
 
+/* ------------------------------------------------------------------ g. bit torque, speed input */
+
+/* The bit torque: a string without friction held still at the top, a torque tau_b applied at
+ * the bit from rest: damping brings it to the static balance, the same torque tau_b all along the string
+ * (no friction to take any of it), with the strain energy tau_b^2/2 * sum L_i/(G_i*J_i) over
+ * the lengths the waves see. The torque leaves and comes back with the state blob. */
+static void test_inputs(void)
+{
+    printf("\n== g. bit torque: static balance of a string held at the top, the state blob; "
+           "the speed input's ramp\n");
+    DsStringConfig cfg = lossless_config();
+    cfg.k_t = 1.0; /* the lowest mode decays as exp(-k_t*t/2): e^-30 after 60 s */
+    cfg.n_cells = 200;
+    DsSurvey sv;
+    DsString *s = make_string(&cfg, &sv);
+    const double tau_b = 7500.0;
+    ds_string_set_bit_torque(s, tau_b);
+    const long n = (long)floor(60.0 / ds_string_dt(s) + 0.5);
+    for (long k = 0; k < n; k++) ds_string_step(s, 0.0, NULL);
+    double worst = 0.0;
+    for (int i = 0; i < ds_string_n_nodes(s); i++)
+        worst = fmax(worst, fabs(ds_string_node_tau(s, i) - tau_b));
+    check(fabs(ds_string_tau_top(s) - tau_b) < 1e-6 * tau_b && worst < 1e-6 * tau_b,
+          "after 60 s every node holds tau_bit = %g N*m (surface %.9g, worst node off by %.3g)",
+          tau_b, ds_string_tau_top(s), worst);
+    check(fabs(ds_string_omega_bit(s)) < 1e-9, "and the bit is at rest (%.3g rad/s)",
+          ds_string_omega_bit(s));
+    double strain = 0.0;
+    for (int k = 0; k < ds_string_n_sections(s); k++) {
+        const DsSection *q = &cfg.sec[k];
+        const double J = PI / 32.0 * (pow(q->od, 4) - pow(q->id, 4));
+        strain += 0.5 * tau_b * tau_b * ds_string_section(s, k)->length_model / (q->G * J);
+    }
+    const double e = ds_string_energy(s);
+    check(fabs(e - strain) < 1e-6 * strain,
+          "string energy %.9g J = strain energy of the uniform torque %.9g J", e, strain);
+    unsigned char *blob = malloc(ds_string_state_size(s));
+    if (!blob) exit(99);
+    ds_string_state_save(s, blob);
+    ds_string_set_bit_torque(s, 0.0);
+    ds_string_state_load(s, blob);
+    check(ds_string_bit_torque(s) == tau_b, "the state blob holds the bit torque (%g N*m)",
+          ds_string_bit_torque(s));
+    free(blob);
+
+    /* The speed input's ramp, on the same string: the top drive moves linearly to the target
+     * over the given steps, lands on it exactly and holds it. (Its motor torque is checked
+     * against the PI's, whose speed trace a speed-input run replays: tests/test_speed_input.py.) */
+    const DsTopDriveConfig td = {2900.0, 38000.0, 100000.0, 1.0};
+    char err[512];
+    DsRig rig;
+    if (ds_rig_init(&rig, s, &td, DS_CONTROL_SPEED_INPUT, NULL, err, sizeof err) != 0) {
+        check(0, "ds_rig_init(speedInput): %s", err);
+    } else {
+        const double target = 3.0;
+        ds_rig_speed_target(&rig, target, 12.0);
+        int linear = 1;
+        for (int k = 1; k <= 20; k++) {
+            ds_rig_step(&rig, 0.0, 0.0);
+            const double expect = k >= 12 ? target : target * k / 12.0;
+            if (fabs(rig.td.omega - expect) > 1e-15 * target ||
+                (k >= 12 && rig.td.omega != target))
+                linear = 0;
+        }
+        check(linear, "speed input: 12 steps to %g rad/s, linear, exactly the target at step 12 "
+                      "and after",
+              target);
+        ds_rig_speed_target(&rig, 1.0, 0.0);
+        ds_rig_step(&rig, 0.0, 0.0);
+        check(rig.td.omega == 1.0, "speed input, steps = 0: the target at the next step (%g rad/s)",
+              rig.td.omega);
+    }
+    ds_string_free(s, &AL);
+    ds_survey_free(&sv, &AL);
+}
+
 int main(void)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
@@ -725,6 +805,7 @@ int main(void)
     test_validation();
     test_control_modes();
     test_simd_paths();
+    test_inputs();
     rmdir(tmpdir);
     printf("\ntest_core: %d passed, %d failed\n", n_pass, n_fail);
     return n_fail > 100 ? 100 : n_fail;
