@@ -11,7 +11,10 @@ that names the problem and where it is, a record that
 - is shorter than the method's minimum (in seconds, or in samples via :func:`require_samples`);
 - lacks well/string metadata the method needs: every missing parameter by name (the string
   sections, survey and normal-force model a :class:`harness.well.Well` is built from, plus the
-  method's own, e.g. ``omega_c``, ``k_t``, ``J_TD``).
+  method's own, e.g. ``omega_c``, ``k_t``, ``J_TD``);
+- was simulated with the bit on bottom (a ``tau_bit`` start value other than 0, or a
+  ``tau_bit`` input schedule): every method models the string off bottom, tau = 0 at the bit,
+  and would take the bit torque for side-force friction.
 
 Estimators never fill in missing metadata with defaults (Well B's or any other): a record
 that does not say what the string is cannot be estimated.
@@ -168,6 +171,18 @@ def well_of(record: Any, method: str) -> Well:
                               f"{exc}") from exc
 
 
+def check_off_bottom(record: Any, method: str) -> None:
+    """Refuse a record simulated with a torque at the bit (DrillString's input ``tau_bit``:
+    its start value, or the names a simulation's input schedule set, ``meta["input_names"]``)."""
+    tau_bit = record.start_values.get("tau_bit", 0.0)
+    scheduled = "tau_bit" in record.meta.get("input_names", ())
+    if scheduled or float(tau_bit) != 0.0:
+        given = "a tau_bit input schedule" if scheduled else f"tau_bit = {float(tau_bit):g} N*m"
+        raise EstimationError(f"the record was simulated with the bit on bottom ({given}): "
+                              f"{method} models the string off bottom (no torque at the bit) "
+                              "and would take the bit torque for side-force friction")
+
+
 def check_record(record: Any, req: Requirements) -> float:
     """Every check of the module docstring, in that order; returns the sample rate [Hz]."""
     missing = [c for c in req.channels if c not in record.channels]
@@ -179,4 +194,5 @@ def check_record(record: Any, req: Requirements) -> float:
     if req.min_duration is not None:
         require_duration(record, req.min_duration, req.method)
     check_parameters(record, req)
+    check_off_bottom(record, req.method)
     return fs

@@ -28,6 +28,17 @@ def sample_step(stop_time: float, sample_rate: float) -> float:
     return 1.0 / sample_rate
 
 
+def _noting(inputs: InputFunction, seen: set[str]) -> InputFunction:
+    """``inputs`` that also adds the names it sets to ``seen``."""
+
+    def noted(t: float) -> Mapping[str, float]:
+        values = inputs(t)
+        seen.update(values)
+        return values
+
+    return noted
+
+
 def simulate_with_truth(
     start_values: Mapping[str, StartValue] | None = None,
     stop_time: float = 120.0,
@@ -62,7 +73,9 @@ def simulate_with_truth(
         Include the surface torque channel (a torque sub) in the record.
     inputs : callable, optional
         ``inputs(t) -> {name: value}`` set before the step that starts at t (e.g. an omega_sp
-        schedule [rad/s]); its ``__name__`` is noted in ``record.meta["inputs"]``.
+        schedule [rad/s]); its ``__name__`` is noted in ``record.meta["inputs"]`` and the
+        names it set in ``record.meta["input_names"]`` (the estimators refuse a ``tau_bit``
+        schedule: they model the string off bottom).
     meta : mapping, optional
         Extra JSON-able metadata for ``record.meta``.
 
@@ -77,12 +90,14 @@ def simulate_with_truth(
     step = sample_step(stop_time, sample_rate)
     start = dict(start_values or {})
     measured = [c for c in MEASURED_CHANNELS if tau_surface or c != "tau_surface"]
+    seen: set[str] = set()
     out = runner.run(start, stop_time=stop_time, step=step, outputs=measured + list(TRUTH_CHANNELS),
-                     inputs=inputs)
+                     inputs=_noting(inputs, seen) if inputs is not None else None)
     params = runner.parameter_values()
     extra = dict(meta or {})
     if inputs is not None:
         extra.setdefault("inputs", getattr(inputs, "__name__", "custom"))
+        extra.setdefault("input_names", sorted(seen))
     else:  # the constant set-point the run used: a replay of the record needs it
         extra.setdefault("omega_sp", float(runner.get_real(["omega_sp"])[0]))
     record = Record(

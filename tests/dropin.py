@@ -18,7 +18,7 @@ from typing import Callable, Mapping
 import numpy as np
 import pytest
 
-from harness.fmu import FmuRunner, RunOutput, default_fmu
+from harness.fmu import FmuRunner, RunOutput, StartValue, default_fmu
 
 ROOT = Path(__file__).resolve().parent.parent
 MODELS = ("DrillString", "FrictionObserver")
@@ -168,3 +168,72 @@ def run_master(cmd: list[str], env: dict[str, str] | None = None, timeout: float
     assert proc.returncode == 0 and "PASS:" in proc.stdout, (proc.stdout[-4000:],
                                                             proc.stderr[-2000:])
     return proc.stdout
+
+
+
+def run_steps(runner: FmuRunner, start: Mapping[str, StartValue], step: float, n: int,
+              outputs: list[str], inputs: Mapping[str, np.ndarray] | None = None
+              ) -> dict[str, np.ndarray]:
+    """``n`` communication steps of ``step`` of an FMI 2 runner from t = 0, through the
+    many-steps path: ``inputs`` maps input names to their n values, set before each step.
+    Returns each output at the n + 1 points."""
+    runner.start(start)
+    data = np.empty((n + 1, len(outputs)))
+    names = list(inputs or {})
+    u = np.ascontiguousarray(np.column_stack([inputs[k] for k in names]), dtype=float) \
+        if inputs and names else None
+    runner.step_loop(data, step, [runner.vr(o) for o in outputs],
+                     [runner.vr(k) for k in names], u)
+    return {o: data[:, j].copy() for j, o in enumerate(outputs)}
+
+
+class Fmi3Runner:
+    """DrillString's FMI 3 build stepped by fmpy's FMU3Slave, for tests that run the same
+    check on both FMI versions (:func:`run_steps` is the FMI 2 one): start values by name
+    (Float64, Int32, or an Enumeration by its value), the FMU's messages kept in
+    ``messages``."""
+
+    def __init__(self, model: str = "DrillString"):
+        from fmpy import extract, read_model_description
+        from fmpy.fmi3 import FMU3Slave
+
+        self.unzipdir = extract(str(fmi3_path(model)))
+        md = read_model_description(self.unzipdir)
+        self.variables = {v.name: v for v in md.modelVariables}
+        self.messages: list[str] = []
+        self.fmu = FMU3Slave(guid=md.guid, unzipDirectory=self.unzipdir,
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="fmi3")
+        self.fmu.instantiate(
+            logMessage=lambda env, status, cat, msg: self.messages.append(msg.decode()))
+
+    def close(self) -> None:
+        self.fmu.freeInstance()
+        shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+    def set(self, values: Mapping[str, float | int]) -> None:
+        """Set variables by name: Float64, an Enumeration (Int64, by value) or Int32."""
+        for name, value in values.items():
+            v = self.variables[name]
+            if v.type == "Float64":
+                self.fmu.setFloat64([v.valueReference], [float(value)])
+            elif v.type == "Enumeration":
+                self.fmu.setInt64([v.valueReference], [int(value)])
+            else:
+                self.fmu.setInt32([v.valueReference], [int(value)])
+
+    def run_steps(self, start: Mapping[str, float | int], step: float, n: int,
+                  outputs: list[str], inputs: Mapping[str, np.ndarray] | None = None
+                  ) -> dict[str, np.ndarray]:
+        """As :func:`run_steps`: reset, start values, initialise, ``n`` steps of ``step``."""
+        self.fmu.reset()
+        self.set(start)
+        self.fmu.enterInitializationMode(startTime=0.0)
+        self.fmu.exitInitializationMode()
+        vrs = [self.variables[o].valueReference for o in outputs]
+        data = np.empty((n + 1, len(vrs)))
+        data[0] = self.fmu.getFloat64(vrs)
+        for k in range(n):
+            self.set({name: values[k] for name, values in (inputs or {}).items()})
+            self.fmu.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
+            data[k + 1] = self.fmu.getFloat64(vrs)
+        return {o: data[:, j].copy() for j, o in enumerate(outputs)}

@@ -53,7 +53,7 @@ def _cases(f: dict[str, Path]) -> list[tuple[list[str], str]]:
         (["simulat"], "invalid choice: 'simulat'"),
         # simulate
         (["simulate", "--set", "mu_s=abc", "--out", out], "--set mu_s=abc: mu_s = 'abc': expected a number"),
-        (["simulate", "--set", "controlMode=foo", "--out", out], "controlMode = 'foo': expected one of pi, torqueInput, softTorque, zTorque, switching"),
+        (["simulate", "--set", "controlMode=foo", "--out", out], "controlMode = 'foo': expected one of pi, torqueInput, softTorque, zTorque, switching, speedInput"),
         (["simulate", "--set", "mu_z=0.3", "--out", out], "has no variable 'mu_z'; did you mean"),
         (["simulate", "--set", "mu_s", "--out", out], "--set 'mu_s': expected NAME=VALUE"),
         (["simulate", "--set", "mu_s=5", "--out", out], "mu_s = '5' is outside its limits [0, 1]"),

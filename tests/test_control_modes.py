@@ -95,9 +95,12 @@ def _motor_work(res) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(0.5 * (p[1:] + p[:-1]) * np.diff(res.time))])
 
 
-@pytest.mark.parametrize("mode", ["pi", "torqueInput", "softTorque", "zTorque", "switching"])
+@pytest.mark.parametrize("mode", ["pi", "torqueInput", "softTorque", "zTorque", "switching",
+                                  "speedInput"])
 def test_energy_never_exceeds_the_motors_work(runner, mode):
-    res = runner.run({"controlMode": mode, "nCells": 300, "tau_m_in": 15000.0}, stop_time=60.0,
+    # speedInput: 60 rpm imposed from the first step on, tau_m the torque it implies
+    res = runner.run({"controlMode": mode, "nCells": 300, "tau_m_in": 15000.0,
+                      "omega_td_in": 2 * math.pi}, stop_time=60.0,
                      outputs=["energy", "tau_m", "omega_td"])
     energy, work = res["energy"], _motor_work(res)
     assert np.all(np.isfinite(energy)) and work[-1] > 1e5
@@ -115,7 +118,7 @@ BAD = [
     ({"softTorqueFrequency": 900.0, "nCells": 100}, "softTorqueFrequency", "1/solverStep"),
     ({"softTorqueDamping": 0.0}, "softTorqueDamping", "> 0"),
     ({"softTorqueDamping": math.nan}, "softTorqueDamping", "not finite"),
-    ({"controlMode": 5}, "controlMode", "maximum"),
+    ({"controlMode": 6}, "controlMode", "maximum"),
     ({"controlMode": "zTorque", "zTorqueImpedance": 10.0, "nCells": 100}, "J_TD",
      "Z_feedback"),
 ]

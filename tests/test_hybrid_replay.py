@@ -118,6 +118,8 @@ def _without(params, name):
     (lambda r: replace(r, parameters=_without(r.parameters, "kp")), "the record has no kp"),
     (lambda r: replace(r, parameters={**r.parameters, "controlMode": "torqueInput"}),
      "torque-input record has no controller"),
+    (lambda r: replace(r, parameters={**r.parameters, "controlMode": "speedInput"}),
+     "speed-input record has no controller"),
     (lambda r: replace(r, time=r.time + 100.0), "needs it from the set-point's start"),
     (lambda r: replace(r, omega_td=r.omega_td + 10.0), "does not start at rest"),
     (lambda r: r.head(10.0), "lasts 10 s; the replay fits the first 20 s"),

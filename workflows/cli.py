@@ -124,11 +124,12 @@ def _network_label(stem: Path) -> str:
 def _well_start_values(path: Path, start: dict[str, Any]) -> dict[str, Any]:
     """A well file's start values (mu_s, mu_k and the set-point when it gives them) under
     ``--set``'s; refused when the PI controller it simulates is not given (every control mode
-    but torqueInput runs it: softTorque, zTorque and switching feed torque into its reference)."""
+    but torqueInput and speedInput runs it: softTorque, zTorque and switching feed torque into
+    its reference)."""
     from harness.well_file import read_well_file
 
     merged = {**read_well_file(path).simulation_start_values(), **start}
-    if merged.get("controlMode", "pi") not in ("torqueInput", 1):
+    if merged.get("controlMode", "pi") not in ("torqueInput", 1, "speedInput", 5):
         missing = [k for k in ("kp", "ki", "setpointTimeConstant") if k not in merged]
         refuse_unless(not missing, f"--well {path}: the simulation runs the top drive's PI speed "
                                    f"controller; the well file gives no {', '.join(missing)} "

@@ -86,6 +86,8 @@ MODE_PARAMETERS = {
     "zTorque": ("zTorqueImpedance", "zTorqueCutoff"),
     "switching": ("zTorqueImpedance", "zTorqueCutoff"),
 }
+#: The control modes whose top drive takes an input instead of running a controller.
+INPUT_MODES = {"torqueInput": "torque-input", "speedInput": "speed-input"}
 #: What every replay needs besides the string: the damping, stick band and the top drive.
 REQUIREMENTS = Requirements(
     "the replay", ("tau_m", "omega_td"),
@@ -237,8 +239,9 @@ def replay_start(record: Record) -> dict[str, StartValue]:
     check_record(record, REQUIREMENTS)
     mode = str(record.parameter("controlMode"))
     if mode not in MODE_PARAMETERS:
+        kind = INPUT_MODES.get(mode, "torque- or speed-input")
         raise EstimationError(f"controlMode = {mode!r}: the replay runs the record's own top-drive "
-                              f"controller, one of {', '.join(MODE_PARAMETERS)}; a torque-input "
+                              f"controller, one of {', '.join(MODE_PARAMETERS)}; a {kind} "
                               "record has no controller to replay")
     check_record(record, Requirements("the replay", (), MODE_PARAMETERS[mode], well=False))
     omega_sp = record.meta.get("omega_sp")
