@@ -103,7 +103,9 @@ class Record:
     meta : dict
         Free-form JSON-able extras (campaign name, run id, sampled point ...). A simulated
         record under a constant set-point holds it as ``omega_sp`` [rad/s] (what a replay of
-        the record needs; absent when a schedule drove the set-point).
+        the record needs; absent when a schedule drove the set-point); one made under an
+        input schedule holds its function's name as ``inputs`` and the inputs it set as
+        ``input_names``.
     """
 
     time: np.ndarray
