@@ -351,6 +351,24 @@ METHODS: tuple[Method, ...] = (
                "the others' combination by intervals."),
         docs="docs/hybrid.md"),
     Method(
+        "startup", "start-up replay (field data)",
+        "a start-up from rest replayed through DrillString.fmu: mu_s and mu_k fitted together "
+        "from top-drive speed and torque alone, at 1-10 Hz, on 60-180 s windows",
+        "estimators.startup.estimator", "StartupConfig", ("mu_s", "mu_k"), "short",
+        keep=("drive", "drives", "head_cost", "misfit", "t_on", "interval_scale",
+              "torque_and_drag_guess", "mu_s_unidentified", "mu_k_unidentified"),
+        assets=(("fmu", "fmu:DrillString"),),
+        calibrated=Calibrated("estimators.startup.estimator:calibration_scale",
+                              "the fit's own half-width (mu_s: the likelihood-ratio set over "
+                              "rows across mu_k's interval; mu_k: the tail mean's standard "
+                              "error over the replay's slope)",
+                              "estimators.startup.estimator:calibration_path"),
+        about=("The **start-up replay** (docs/drilling-log.md) gets the short record: the "
+               "start from rest replayed through the plant at trial frictions under the "
+               "record's own controller (or its measured speed), mu_s and mu_k fitted together "
+               "to the breakaway and the mean torque after it."),
+        docs="docs/drilling-log.md"),
+    Method(
         "baseline", "industry baseline (one factor)",
         "the industry practice: one friction factor from the mean rotating torque",
         "estimators.baseline", "BaselineConfig", ("mu_k",), "short",

@@ -21,14 +21,14 @@ from harness.record import RecordFileError
 from harness.rig_data import RigDataError
 from harness.well_file import WellFileError
 
-from . import campaign, compare, estimate, ml_study, rdf, simulate, well
+from . import campaign, compare, estimate, log, ml_study, rdf, simulate, well
 from .args import CliError, OneLineParser
 from .common import subcommand
 
 #: The commands, in the help's order: name -> module (SUMMARY, DESCRIPTION, add_arguments,
 #: run; EPILOG where it has one).
 COMMANDS = {"simulate": simulate, "campaign": campaign, "ml-study": ml_study, "rdf": rdf,
-            "compare": compare, "estimate": estimate}
+            "compare": compare, "estimate": estimate, "log": log}
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,188 @@
+"""``estimate(record) -> FrictionEstimate``: mu_s and mu_k from one start-up from rest, the
+field data's estimator (docs/drilling-log.md).
+
+A rig starts the string from rest after every connection, off bottom: the breakaway shows
+the static friction, the rotation after it the kinetic friction. The window (60-180 s of
+top-drive speed and top-drive torque, no torque sub, 1-10 Hz) is replayed from rest through
+DrillString.fmu at trial frictions and mu_s and mu_k are fitted together
+(:mod:`.fit`). The top drive of the replay is the rig's controller when the record states it
+(``kp``, ``ki``, ``setpointTimeConstant``: the well file's ``[top_drive]``), else the measured
+speed imposed (:mod:`.replay`); the first that reproduces the window is used and the estimate
+says which (``diagnostics["drive"]``). A window neither reproduces (its best replay leaves more
+than :data:`RESIDUAL_LIMIT` times the noise in the comparison band) gives None with the
+reason: its string, its drive or its data are not what the model says.
+
+Record checks (:mod:`estimators.checks`): tau_m and omega_td finite and uniform, at least
+:data:`MIN_DURATION` long, at 0.5 Hz or more, the string, survey, ``omega_c``, ``k_t`` and
+``J_TD`` given; the window must start at rest (the top-drive speed within its noise of zero
+over the first samples) and rotate in its second half.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from harness.record import Record
+
+from ..base import EstimationError, Findings, FrictionEstimate
+from ..calibration import IntervalCalibration, shipped
+from ..checks import Requirements, check_record, well_of
+from ..noise_level import noise_level
+from .fit import WindowFit, safe_fit
+from .replay import WindowReplay, drive_of
+
+#: Shortest window [s]: the acceleration, the breakaway and enough rotation for the tail.
+MIN_DURATION = 40.0
+#: Lowest sample rate [Hz].
+MIN_RATE = 0.5
+#: A replay reproduces the window when its head cost per channel is at most this [-] (the
+#: noise explains the residual) ...
+RESIDUAL_LIMIT = 2.5
+#: ... or when its RMS torque residual over the head is at most this share of the head's
+#: torque swing (a model error small against the signal: a speed imposed from a noisy trace
+#: leaves more than the noise, but not much of the torque).
+MISFIT_LIMIT = 0.2
+#: The shipped interval calibration (estimators/calibration/startup.json).
+CALIBRATION = "startup"
+REQUIREMENTS = Requirements("the start-up estimator", ("tau_m", "omega_td"),
+                            ("omega_c", "k_t", "J_TD"), min_duration=MIN_DURATION)
+
+
+@dataclass(frozen=True)
+class StartupConfig:
+    """How :func:`estimate` runs.
+
+    Attributes
+    ----------
+    drives : tuple of str
+        The drives to try, in order (``"controller"``, ``"speed"``).
+    ratio_max : float
+        Largest mu_s/mu_k tried [-].
+    fmu : path or None
+        DrillString.fmu (default: the built one).
+    calibration : IntervalCalibration or None
+        Scales of the intervals; None reads the shipped one.
+    """
+
+    drives: tuple[str, ...] = ("controller", "speed")
+    ratio_max: float = 2.5
+    fmu: Any = None
+    calibration: IntervalCalibration | None = None
+
+
+def _check_start(record: Record) -> None:
+    w = np.asarray(record.omega_td, dtype=float)
+    fs = float(record.sample_rate)
+    sigma = noise_level(w, fs).sigma
+    n = max(2, int(round(0.5 * fs)))
+    if abs(float(np.mean(w[:n]))) > max(3.0 * sigma, 0.05):
+        raise EstimationError(
+            f"the window does not start at rest: the top-drive speed averages "
+            f"{float(np.mean(w[:n])):.3g} rad/s over its first {n} samples (the start-up "
+            "estimator replays a start from rest)")
+
+
+def interval_scales(fit: WindowFit) -> dict[str, float]:
+    """The record's own scale of each estimate's error: the fit's half-width, the larger side
+    (the calibration's quantiles multiply it)."""
+    return {name: max(hi - v, v - lo, 1e-6) for name, v, (lo, hi) in (
+        ("mu_s", fit.mu_s, fit.mu_s_interval), ("mu_k", fit.mu_k, fit.mu_k_interval))}
+
+
+def calibration_scale(diagnostics: dict[str, Any], name: str) -> float:
+    """The scale of ``name``'s error from an estimate's (kept) diagnostics."""
+    return float(diagnostics["interval_scale"][name])
+
+
+def calibration_path(config: "StartupConfig | None" = None) -> Any:
+    """Where the start-up estimator reads its calibration."""
+    from ..calibration import CALIBRATION_DIR
+
+    return CALIBRATION_DIR / f"{CALIBRATION}.json"
+
+
+def _fits(record: Record, cfg: StartupConfig) -> tuple[WindowFit | None, dict[str, str],
+                                                        list[WindowFit]]:
+    """The first drive whose replay reproduces the window; why each other one did not."""
+    well = well_of(record, REQUIREMENTS.method)
+    coulomb, damping = well.coulomb_integral(), well.damping_integral()
+    k_t = float(record.parameter("k_t"))
+    why = dict(drive_of(record))
+    tried: list[WindowFit] = []
+    for drive in cfg.drives:
+        if why.get(drive):
+            continue
+        fit, failed = safe_fit(WindowReplay(record, drive, cfg.fmu), coulomb, damping, k_t)
+        if fit is None:
+            why[drive] = failed
+            continue
+        tried.append(fit)
+        if fit.head_cost <= RESIDUAL_LIMIT or fit.misfit <= MISFIT_LIMIT:
+            return fit, why, tried
+        why[drive] = (f"its best replay leaves {fit.head_cost:.1f} times the noise in the "
+                      f"comparison band (at most {RESIDUAL_LIMIT:g}) and "
+                      f"{fit.misfit:.0%} of the torque's swing (at most {MISFIT_LIMIT:.0%})")
+    return None, why, tried
+
+
+def estimate(record: Record, config: StartupConfig | None = None) -> FrictionEstimate:
+    """mu_s and mu_k of a start-up window (module docstring).
+
+    Returns
+    -------
+    FrictionEstimate
+        ``method="startup"``: mu_s and mu_k with their 90% intervals, or both None with the
+        reason when no drive reproduces the window (the best values in the diagnostics).
+        Diagnostics: ``drive``, ``head_cost``, ``t_on`` [s], ``evaluations``,
+        ``torque_and_drag_guess`` (mu_k of the soft-string torque), ``rows`` (the scanned
+        rows), ``drives`` (why each other drive was not used), ``mu_s_unidentified``,
+        ``mu_k_unidentified``.
+
+    Raises
+    ------
+    EstimationError
+        The record checks (a channel or parameter missing by name, non-finite samples, a
+        gap, too short, too slow), a window that does not start at rest or does not rotate.
+    """
+    cfg = config or StartupConfig()
+    fs = check_record(record, REQUIREMENTS)
+    if fs < MIN_RATE:
+        raise EstimationError(f"the record is sampled at {fs:g} Hz; the start-up estimator "
+                              f"needs at least {MIN_RATE:g} Hz")
+    _check_start(record)
+    t0 = time.perf_counter()
+    fit, why, tried = _fits(record, cfg)
+    best = fit or (min(tried, key=lambda f: f.head_cost) if tried else None)
+    found = Findings({"mu_s": best.mu_s if best else math.nan,
+                      "mu_k": best.mu_k if best else math.nan})
+    intervals: dict[str, tuple[float, float]] = {}
+    if fit is None:
+        reason = "no replay reproduces the window: " + "; ".join(
+            f"{d}: {w}" for d, w in why.items() if w)
+        found.withhold(("mu_s", "mu_k"), reason)
+    else:
+        cal = cfg.calibration if cfg.calibration is not None else shipped(CALIBRATION)
+        scales = interval_scales(fit)
+        intervals = {k: cal.interval(k, v, scales[k]) for k, v in
+                     (("mu_s", fit.mu_s), ("mu_k", fit.mu_k))}
+    values = found.returned
+    diag = {"drive": fit.drive if fit else None, "drives": {d: w for d, w in why.items() if w},
+            "head_cost": best.head_cost if best else None,
+            "misfit": best.misfit if best else None, "t_on": best.t_on if best else None,
+            "evaluations": sum(f.evaluations for f in tried),
+            "torque_and_drag_guess": best.guess if best else None,
+            "interval_scale": interval_scales(best) if best else None,
+            "rows": [asdict(r) for r in best.rows] if best else [],
+            **{k: (None if v is None or not math.isfinite(v) else v)
+               for k, v in found.unidentified().items()}}
+    return FrictionEstimate(method="startup", mu_s=values["mu_s"], mu_k=values["mu_k"],
+                            runtime=time.perf_counter() - t0, intervals=intervals,
+                            reasons=dict(found.reasons), diagnostics=diag)
+
+
+__all__ = ["MIN_DURATION", "REQUIREMENTS", "RESIDUAL_LIMIT", "StartupConfig", "estimate"]

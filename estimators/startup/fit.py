@@ -1,0 +1,167 @@
+"""mu_s and mu_k fitted together to one start-up window (:class:`~.replay.WindowReplay`).
+
+The search, a direct use of :mod:`estimators.scan` in the (mu_s, mu_k) plane:
+
+1. (controller drive) the instant the rotation was switched on, on a grid of the replay's
+   step around the first motion seen in the data, at a first guess of the friction;
+2. mu_k from the tail: the mean motor torque of the replay against the window's, solved by a
+   secant along mu_s/mu_k = 1.5 from the torque-and-drag guess (mean torque less the damping
+   torque, over the Coulomb integral); the tail's mean holds mu_k, its stick-slip hardly mu_s;
+3. mu_s from the head: a coarse row of mu_s/mu_k from 1.04 to ``ratio_max`` at that mu_k,
+   its best plateau; then mu_k again by the secant at that ratio;
+4. fine rows of mu_s around the coarse ratio at mu_k and at the ends of mu_k's interval; the
+   estimate of mu_s is the midpoint of the central row's likelihood set, its interval the
+   hull of the rows' sets (:func:`estimators.scan.likelihood_hull`'s rule: mu_k's
+   uncertainty carried into mu_s whole).
+
+mu_k's interval: the tail mean's standard error (block means; both the window and the replay
+carry it, hence sqrt 2) over the secant's slope, times z_90. Both intervals are then scaled by
+the calibrated factors (``estimators/calibration/startup.json``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+import numpy as np
+
+from harness.fmu import FmuError
+
+from ..scan import CHI2_90, CostCache, ScannedRow, best_plateau, fine_grid
+from .replay import CONTROLLER_STEP, WindowReplay
+
+#: z of a two-sided 90% interval.
+Z90 = 1.6448536269514722
+#: Steps of mu_s/mu_k: the coarse row and the fine rows [-].
+COARSE_RATIO_STEP = 0.02
+FINE_RATIO_STEP = 0.01
+FINE_RATIO_HALF = 0.12
+#: The lowest ratio tried (the FMU refuses mu_k > mu_s).
+RATIO_MIN = 1.04
+#: Share of the row's contrast a plateau may rise above its minimum.
+PLATEAU = 0.02
+
+
+@dataclass
+class WindowFit:
+    """One drive's fit of a window.
+
+    Attributes
+    ----------
+    drive : str
+        ``"controller"`` or ``"speed"``.
+    mu_s, mu_k : float
+        The fitted pair [-].
+    mu_s_interval, mu_k_interval : (float, float)
+        Uncalibrated 90% intervals [-].
+    head_cost : float
+        The best head cost per channel [-] (1: the replay leaves only the noise).
+    misfit : float
+        The best replay's RMS torque residual over the head's torque swing [-].
+    t_on : float
+        When the rotation was switched on [s from the window's start].
+    rows : list of ScannedRow
+        The head's rows (coarse first).
+    evaluations : int
+        Replays run.
+    guess : float
+        The torque-and-drag guess of mu_k [-].
+    """
+
+    drive: str
+    mu_s: float
+    mu_k: float
+    mu_s_interval: tuple[float, float]
+    mu_k_interval: tuple[float, float]
+    head_cost: float
+    misfit: float
+    t_on: float
+    rows: list[ScannedRow] = field(default_factory=list)
+    evaluations: int = 0
+    guess: float = 0.0
+
+
+def torque_and_drag_guess(rep: WindowReplay, coulomb: float, damping: float, k_t: float) -> float:
+    """mu_k that makes the soft-string torque (Coulomb plus damping) the tail's mean torque."""
+    t = rep.record.time - rep.record.time[0]
+    tail = t > rep.head_end
+    w = float(np.mean(rep.record.omega_td[tail]))
+    return max(1e-3, (float(np.mean(rep.record.tau_m[tail])) - k_t * w * damping) / coulomb)
+
+
+def _onset(rep: WindowReplay, mu_s: float, mu_k: float) -> float:
+    """The switch-on instant that fits the head best, on the replay's step grid."""
+    if rep.drive != "controller":
+        return rep.t_on
+    grid = np.arange(rep.t_on - 2.0 / rep.fs, rep.t_on + 0.5 / rep.fs + 1e-9, CONTROLLER_STEP)
+    grid = grid[grid >= 0.0]
+    costs = [rep.head_cost(mu_s, mu_k, float(t)) for t in grid]
+    return float(grid[int(np.argmin(costs))])
+
+
+def _secant(rep: WindowReplay, ratio: float, mu_k: float, rel: float) -> tuple[float, float]:
+    """mu_k where the tail's mean torque gap vanishes along mu_s = ratio*mu_k, and the gap's
+    slope d(gap)/d(mu_k) [N*m]."""
+    ks = mu_k * np.array([1.0 - rel, 1.0 + rel])
+    gaps = [rep.tail_gap(ratio * k, k) for k in ks]
+    slope = (gaps[1] - gaps[0]) / (ks[1] - ks[0])
+    if not slope < 0.0:  # the replay's torque must rise with mu_k
+        return float(mu_k), float("nan")
+    return float(ks[0] - gaps[0] / slope), float(slope)
+
+
+def _row(costs: CostCache, mu_k: float, ratios: np.ndarray) -> ScannedRow:
+    return costs.row(mu_k, mu_k * ratios[ratios >= RATIO_MIN])
+
+
+def _likelihood_set(row: ScannedRow, bound: float) -> tuple[float, float]:
+    inside = row.grid[row.cost <= row.min_cost + bound]
+    return float(inside.min()), float(inside.max())
+
+
+def fit_window(rep: WindowReplay, coulomb: float, damping: float, k_t: float,
+               ratio_max: float = 2.5) -> WindowFit:
+    """The joint fit of mu_s and mu_k to a window (module docstring).
+
+    Raises
+    ------
+    FmuError, ValueError
+        When a replay fails (the caller turns it into a reason).
+    """
+    guess = torque_and_drag_guess(rep, coulomb, damping, k_t)
+    rep.t_on = _onset(rep, 1.5 * guess, guess)
+    mu_k1, _ = _secant(rep, 1.5, guess, 0.04)
+    costs = CostCache(lambda ms, mk: rep.head_cost(ms, mk))
+    coarse = _row(costs, mu_k1, np.arange(RATIO_MIN, ratio_max + 1e-9, COARSE_RATIO_STEP))
+    ratio = coarse.plateau(PLATEAU) / mu_k1
+    mu_k2, slope = _secant(rep, ratio, mu_k1, 0.02)
+    half_k = (Z90 * math.sqrt(2.0) * rep.tail_sigma() / abs(slope) if math.isfinite(slope)
+              else 0.05 * mu_k2)
+    ratios = fine_grid(ratio, FINE_RATIO_HALF, FINE_RATIO_STEP, RATIO_MIN - 1e-9, ratio_max)
+    rows = [_row(costs, k, ratios) for k in (mu_k2, mu_k2 - half_k, mu_k2 + half_k)]
+    best = rows[0].min_cost
+    n_ch = len(rep.channels)
+    # the likelihood-ratio bound in cost units: chi2/N_eff per channel of noise, scaled up
+    # where the best replay leaves more than the noise (the misfit is then the error's scale)
+    bound = CHI2_90 / rep.n_eff * max(1.0, best / n_ch) * n_ch
+    lo_c, hi_c = _likelihood_set(rows[0], bound)
+    mu_s = 0.5 * (lo_c + hi_c) if hi_c > lo_c else best_plateau(rows[0].grid, rows[0].cost,
+                                                                PLATEAU)
+    hull = [_likelihood_set(r, bound) for r in rows]
+    return WindowFit(rep.drive, float(mu_s), float(mu_k2),
+                     (min(h[0] for h in hull), max(h[1] for h in hull)),
+                     (mu_k2 - half_k, mu_k2 + half_k), best / n_ch,
+                     rep.relative_misfit(float(mu_s), float(mu_k2)), rep.t_on,
+                     [coarse, *rows], rep.evaluations, guess)
+
+
+def safe_fit(rep: WindowReplay, coulomb: float, damping: float,
+             k_t: float) -> tuple[WindowFit | None, str]:
+    """:func:`fit_window`, or None and why a replay failed."""
+    try:
+        return fit_window(rep, coulomb, damping, k_t), ""
+    except (FmuError, ValueError) as exc:
+        return None, f"a replay failed: {' '.join(str(exc).split())}"
+
+
+__all__ = ["WindowFit", "Z90", "fit_window", "safe_fit", "torque_and_drag_guess"]
