@@ -16,15 +16,22 @@ from .record import MEASURED_CHANNELS, TRUTH_CHANNELS, UNKNOWNS, GroundTruth, Re
 FRICTION = ("mu_s", "mu_k", "omega_c")
 
 
-def sample_step(stop_time: float, sample_rate: float) -> float:
-    """Communication step [s] for ``sample_rate`` [Hz]; checks that stop_time is whole samples."""
+def whole_samples(duration: float, sample_rate: float, what: str = "stop_time") -> int:
+    """``duration`` [s] in samples at ``sample_rate`` [Hz] (at least one); refused, naming
+    ``what``, unless a whole number."""
     if not sample_rate > 0:
         raise ValueError(f"sample_rate must be positive, got {sample_rate}")
-    n = round(stop_time * sample_rate)
-    if n < 1 or abs(n - stop_time * sample_rate) > 1e-9 * max(1.0, n):
+    n = round(duration * sample_rate)
+    if n < 1 or abs(n - duration * sample_rate) > 1e-9 * max(1.0, n):
         raise ValueError(
-            f"stop_time {stop_time} s is not a whole number of samples at {sample_rate} Hz"
+            f"{what} {duration} s is not a whole number of samples at {sample_rate} Hz"
         )
+    return int(n)
+
+
+def sample_step(stop_time: float, sample_rate: float) -> float:
+    """Communication step [s] for ``sample_rate`` [Hz]; checks that stop_time is whole samples."""
+    whole_samples(stop_time, sample_rate)
     return 1.0 / sample_rate
 
 

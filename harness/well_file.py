@@ -16,6 +16,7 @@ converted by pint to the SI unit the FMU's model description declares for the pa
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 import os
@@ -148,6 +149,33 @@ class WellFile:
         if not self._well:
             self._well.append(Well.from_parameters(self.start_values()))
         return self._well[0]
+
+    def at_depth(self, bit_depth: float) -> "WellFile":
+        """The same well and string with the bit at ``bit_depth`` [m] (measured depth).
+
+        The drill pipe (the last section, which runs to the surface) is lengthened or
+        shortened to reach the bit; every other section, the survey and the rest of the file
+        stay. Used where a log holds the bit at many depths: each window is simulated or fitted
+        at its own depth.
+
+        Raises
+        ------
+        WellFileError
+            ``bit_depth`` not finite, not above the sections below the drill pipe, or below
+            the end of the survey.
+        """
+        below = sum(s.length for s in self.sections[:-1])
+        if not (math.isfinite(bit_depth) and bit_depth > below):
+            names = ", ".join(s.name for s in self.sections[:-1])
+            raise WellFileError(f"{self.path}: bit_depth = {bit_depth!r} m must exceed the "
+                                f"sections below the drill pipe ({names}: {below:g} m)")
+        end = float(self.well().survey.md[-1])
+        if bit_depth > end:
+            raise WellFileError(f"{self.path}: bit_depth = {bit_depth:g} m is below the end of "
+                                f"the survey (MD {end:g} m, {self.survey.name})")
+        pipe = dataclasses.replace(self.sections[-1], length=float(bit_depth) - below)
+        return dataclasses.replace(self, bit_depth=float(bit_depth),
+                                   sections=(*self.sections[:-1], pipe))
 
     def describe(self) -> dict[str, Any]:
         """The file's identity for a record's metadata: path, name, sections, survey."""

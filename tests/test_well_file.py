@@ -211,3 +211,22 @@ def test_a_campaign_spec_takes_its_well_from_a_well_file(tmp_path):
     bad.write_text('{"name": "x", "well": "nowhere.toml"}')
     with pytest.raises(WellFileError, match="cannot read the well file"):
         harness.CampaignSpec.load(bad)
+
+
+def test_at_depth_lengthens_the_drill_pipe_only():
+    wf = read_well_file(EXAMPLE)
+    deeper = wf.at_depth(2650.0)
+    assert deeper.bit_depth == 2650.0 and wf.bit_depth == 2300.0
+    assert [s.length for s in deeper.sections] == [180.0, 150.0, 2650.0 - 330.0]
+    assert deeper.sections[:2] == wf.sections[:2] and deeper.survey == wf.survey
+    sv, before = deeper.start_values(), wf.start_values()
+    assert sv.pop("bitDepth") == 2650.0 and before.pop("bitDepth") == 2300.0
+    assert sv == before  # the FMU makes the pipe bitDepth minus the sections below
+    assert deeper.well().length == pytest.approx(2650.0, rel=1e-15)
+    assert deeper.well().coulomb_integral() > wf.well().coulomb_integral()
+    with pytest.raises(WellFileError, match="bit_depth = 330.0 m must exceed the sections "
+                                            "below the drill pipe \\(BHA, HWDP: 330 m\\)"):
+        wf.at_depth(330.0)
+    with pytest.raises(WellFileError, match="bit_depth = 3001 m is below the end of the survey "
+                                            "\\(MD 3000 m, example_survey.csv\\)"):
+        wf.at_depth(3001.0)
