@@ -21,7 +21,7 @@ import difflib
 import math
 import os
 import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -143,29 +143,6 @@ class WellFile:
         extra = {"mu_s": self.mu_s, "mu_k": self.mu_k, "omega_sp": self.set_point}
         sv.update({k: v for k, v in extra.items() if v is not None})
         return sv
-
-    def at_depth(self, bit_depth: float) -> "WellFile":
-        """The same well and string with the bit at ``bit_depth`` [m] (MD): the drill pipe, the
-        top section, lengthened or shortened to reach it, the sections below unchanged (a
-        drilling log's window at its own bit depth).
-
-        Raises
-        ------
-        WellFileError
-            When the sections below the drill pipe do not leave it a length > 0, or the survey
-            does not reach ``bit_depth``.
-        """
-        below = sum(s.length for s in self.sections[:-1])
-        if not (math.isfinite(bit_depth) and bit_depth > below):
-            raise WellFileError(
-                f"{self.path}: a bit depth of {bit_depth:g} m leaves no drill pipe: the sections "
-                f"below it ({', '.join(s.name for s in self.sections[:-1])}) are {below:g} m long")
-        reach = float(self.well().survey.md[-1])
-        if bit_depth > reach:
-            raise WellFileError(f"{self.path}: the survey ends at MD {reach:g} m, above a bit "
-                                f"depth of {bit_depth:g} m")
-        pipe = replace(self.sections[-1], length=bit_depth - below)
-        return replace(self, bit_depth=float(bit_depth), sections=self.sections[:-1] + (pipe,))
 
     def well(self) -> Well:
         """The :class:`harness.well.Well` (sections, survey, normal force), built once."""
