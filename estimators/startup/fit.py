@@ -89,25 +89,53 @@ def torque_and_drag_guess(rep: WindowReplay, coulomb: float, damping: float, k_t
     return max(1e-3, (float(np.mean(rep.record.tau_m[tail])) - k_t * w * damping) / coulomb)
 
 
-def _onset(rep: WindowReplay, mu_s: float, mu_k: float) -> float:
-    """The switch-on instant that fits the head best, on the replay's step grid."""
+def _onset(rep: WindowReplay, mu_s: float, mu_k: float, centre: float, half: float,
+           step: float) -> float:
+    """The switch-on instant that fits the head best on ``centre +- half`` in ``step`` [s]
+    (the controller drive; the speed drive imposes the measured start)."""
     if rep.drive != "controller":
         return rep.t_on
-    grid = np.arange(rep.t_on - 2.0 / rep.fs, rep.t_on + 0.5 / rep.fs + 1e-9, CONTROLLER_STEP)
+    grid = np.arange(centre - half, centre + half + 1e-9, step)
     grid = grid[grid >= 0.0]
     costs = [rep.head_cost(mu_s, mu_k, float(t)) for t in grid]
     return float(grid[int(np.argmin(costs))])
 
 
-def _secant(rep: WindowReplay, ratio: float, mu_k: float, rel: float) -> tuple[float, float]:
+def _secant(rep: WindowReplay, ratio: float, mu_k: float, rel: float,
+            iterations: int = 6) -> tuple[float, float]:
     """mu_k where the tail's mean torque gap vanishes along mu_s = ratio*mu_k, and the gap's
-    slope d(gap)/d(mu_k) [N*m]."""
-    ks = mu_k * np.array([1.0 - rel, 1.0 + rel])
-    gaps = [rep.tail_gap(ratio * k, k) for k in ks]
-    slope = (gaps[1] - gaps[0]) / (ks[1] - ks[0])
-    if not slope < 0.0:  # the replay's torque must rise with mu_k
-        return float(mu_k), float("nan")
-    return float(ks[0] - gaps[0] / slope), float(slope)
+    slope d(gap)/d(mu_k) there [N*m].
+
+    Secant steps from ``mu_k*(1 -+ rel)``, each at most 10% of mu_k, then bisection once the
+    root is bracketed: the gap is monotone in mu_k but not smooth (a stick-slip regime
+    starting or ending moves the mean torque by a step)."""
+    tol = 0.25 * rep.tail_sigma()
+    pts = [(k, rep.tail_gap(ratio * k, k)) for k in mu_k * np.array([1.0 - rel, 1.0 + rel])]
+    for _ in range(iterations):
+        pts.sort()
+        lo = [p for p in pts if p[1] > 0.0]
+        hi = [p for p in pts if p[1] <= 0.0]
+        if lo and hi:  # bracketed (the gap falls with mu_k): the closest pair
+            (k0, g0), (k1, g1) = max(lo), min(hi)
+            k = k0 - g0 * (k1 - k0) / (g1 - g0) if g1 != g0 else 0.5 * (k0 + k1)
+            k = min(max(k, k0 + 0.1 * (k1 - k0)), k1 - 0.1 * (k1 - k0))
+        else:
+            (k0, g0), (k1, g1) = pts[0], pts[-1]
+            slope = (g1 - g0) / (k1 - k0) if k1 != k0 else -1.0
+            slope = slope if slope < 0.0 else -abs(g0 / max(k0, 1e-6))
+            k_near, g_near = min(pts, key=lambda p: abs(p[1]))
+            step = -g_near / slope
+            k = k_near + float(np.clip(step, -0.1 * k_near, 0.1 * k_near))
+        g = rep.tail_gap(ratio * k, k)
+        pts.append((k, g))
+        if abs(g) <= tol:
+            break
+    pts.sort()
+    k_best, _ = min(pts, key=lambda p: abs(p[1]))
+    near = sorted(pts, key=lambda p: abs(p[0] - k_best))[:3]
+    ks, gs = np.array([p[0] for p in near]), np.array([p[1] for p in near])
+    slope = float(np.polyfit(ks, gs, 1)[0]) if np.ptp(ks) > 0 else float("nan")
+    return float(k_best), slope if slope < 0.0 else float("nan")
 
 
 def _row(costs: CostCache, mu_k: float, ratios: np.ndarray) -> ScannedRow:
@@ -129,11 +157,18 @@ def fit_window(rep: WindowReplay, coulomb: float, damping: float, k_t: float,
         When a replay fails (the caller turns it into a reason).
     """
     guess = torque_and_drag_guess(rep, coulomb, damping, k_t)
-    rep.t_on = _onset(rep, 1.5 * guess, guess)
+    # the first motion seen lies up to one sample after the switch-on; coarse, then fine
+    # once the friction is roughly known (the head's fit trades the instant for friction)
+    dt = 1.0 / rep.fs
+    rep.t_on = _onset(rep, 1.5 * guess, guess, rep.t_on - 0.5 * dt, 0.75 * dt,
+                      max(CONTROLLER_STEP, 0.1 * dt))
     mu_k1, _ = _secant(rep, 1.5, guess, 0.04)
-    costs = CostCache(lambda ms, mk: rep.head_cost(ms, mk))
-    coarse = _row(costs, mu_k1, np.arange(RATIO_MIN, ratio_max + 1e-9, COARSE_RATIO_STEP))
+    coarse = CostCache(lambda ms, mk: rep.head_cost(ms, mk)).row(
+        mu_k1, mu_k1 * np.arange(RATIO_MIN, ratio_max + 1e-9, COARSE_RATIO_STEP))
     ratio = coarse.plateau(PLATEAU) / mu_k1
+    rep.t_on = _onset(rep, ratio * mu_k1, mu_k1, rep.t_on, max(0.15, 0.1 * dt),
+                      CONTROLLER_STEP)
+    costs = CostCache(lambda ms, mk: rep.head_cost(ms, mk))
     mu_k2, slope = _secant(rep, ratio, mu_k1, 0.02)
     half_k = (Z90 * math.sqrt(2.0) * rep.tail_sigma() / abs(slope) if math.isfinite(slope)
               else 0.05 * mu_k2)

@@ -116,8 +116,11 @@ class WindowReplay:
             raise EstimationError("the top drive does not rotate in the window's second half "
                                   f"(median omega_td {self.set_point:.3g} rad/s)")
         smooth = lowpass(w, self.cutoff, self.fs)
-        moving = np.flatnonzero(smooth >= 0.05 * self.set_point)
-        self.t_on = float(t[moving[0]]) if moving.size else 0.0
+        # the first motion: the last sample near rest before the speed first reaches half the
+        # set-point (noise at rest crosses a low threshold now and then)
+        half = np.flatnonzero(smooth >= 0.5 * self.set_point)
+        rest = np.flatnonzero(smooth[: half[0] if half.size else 0] <= 0.1 * self.set_point)
+        self.t_on = float(t[rest[-1]]) if rest.size else 0.0
         period = 2.0 * math.pi / float(rec.calculated.get("torsionalModeFrequency") or
                                        self._mode_frequency())
         reached = np.flatnonzero(smooth >= 0.9 * self.set_point)

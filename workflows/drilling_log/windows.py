@@ -9,7 +9,8 @@ stopped) and rotation off bottom after a connection (a start-up from rest) or be
   resolution a few centimetres);
 - rotating: the top-drive speed (1 s moving median) above :data:`MOVING_RPM`; at rest below
   :data:`REST_RPM`;
-- each run of rotation off bottom is a window, at most :data:`MAX_WINDOW_S` long. A run that
+- each run of rotation off bottom is a window where the bit stays within :data:`STILL_M`
+  of one depth, at most :data:`MAX_WINDOW_S` long. A run that
   starts from rest (at least :data:`MIN_REST_S` at rest just before it, off bottom) is a
   ``startup``: its window begins :data:`LEAD_S` before the motion, at rest. The others are
   ``steady`` or ``stickslip`` by the motor torque's largest oscillation
@@ -44,6 +45,9 @@ MIN_WINDOW_S = 40.0
 MAX_WINDOW_S = 180.0
 #: The bit may move this much in a window [m].
 MAX_DEPTH_CHANGE_M = 1.0
+#: A window keeps to where the bit is within this of its depth (the pick-up before it, the
+#: lowering to tag bottom after it are left out) [m].
+STILL_M = 0.25
 
 
 @dataclass
@@ -172,9 +176,24 @@ def find_windows(record: Record, piece: int = 0, offset: float = 0.0,
         i0 = max(0, a - lead) if startup else a
         while startup and i0 < a and not (rest[i0] and off[i0]):
             i0 += 1
-        i1 = min(b, i0 + int(round(MAX_WINDOW_S * fs)))
+        i0, i1 = _still_bit(bit, i0, b, startup)
+        i1 = min(i1, i0 + int(round(MAX_WINDOW_S * fs)))
         out.append(_window(record, piece, offset, i0, i1, startup, bit))
     return out
+
+
+def _still_bit(bit: np.ndarray, i0: int, i1: int, startup: bool) -> tuple[int, int]:
+    """The part of a run where the bit stays at one depth: a start-up keeps the depth it
+    starts at (the bit lowered to tag bottom ends it); other rotation starts once a pick-up
+    has lifted the bit to where it stays (the run's median depth)."""
+    ref = float(bit[i0]) if startup else float(np.nanmedian(bit[i0:i1 + 1]))
+    near = np.abs(bit[i0:i1 + 1] - ref) <= STILL_M
+    if not startup:
+        first = int(np.argmax(near))
+        i0 += first
+        near = near[first:]
+    far = np.flatnonzero(~near)
+    return i0, (i0 + int(far[0]) - 1 if far.size else i1)
 
 
 def depth_channels_missing(records: Sequence[Record]) -> list[str]:
