@@ -3,6 +3,7 @@ malformed input refused in one line, and records whose metadata are complete or 
 
 from __future__ import annotations
 
+import json
 import math
 import subprocess
 import sys
@@ -49,13 +50,13 @@ def test_field_units_timestamps_and_a_gap_round_trip(tmp_path, well, rec):
     assert float(row[2]) == pytest.approx(rec.tau_m[k] / (1e3 * FT_LBF), rel=1e-12)
     rig = read_rig_segments(p, well, {"omega_td": "RPM", "tau_m": "TQ", "tau_surface": "STQ"})
     rep = rig.report
-    assert rep["time"]["origin"] == "2026-03-14T08:00:00.000000"
-    assert rep["units"] == {"omega_td": "rpm", "tau_m": "kft*lbf", "tau_surface": "ft*lbf",
-                            "time": "timestamps"}
-    assert rep["sampling"]["sample_rate"] == 50.0 and rep["sampling"]["resampled"] is None
-    (hole,) = rep["holes"]
-    assert hole["action"] == "split" and hole["missing_s"] == pytest.approx(1.0)
-    assert hole["cause"] == "time jump" and hole["start_s"] == pytest.approx(10.0)
+    assert rep.time.origin == "2026-03-14T08:00:00.000000"
+    assert rep.units == {"omega_td": "rpm", "tau_m": "kft*lbf", "tau_surface": "ft*lbf",
+                         "time": "timestamps"}
+    assert rep.sampling.sample_rate == 50.0 and rep.sampling.resampled is None
+    (hole,) = rep.holes
+    assert hole.action == "split" and hole.missing_s == pytest.approx(1.0)
+    assert hole.cause == "time jump" and hole.start_s == pytest.approx(10.0)
     a, b = rig.segments
     assert a.time.size == 500 and b.time.size == 451  # 0-9.98 s and 11-20 s
     assert b.meta["segment"]["start_s"] == pytest.approx(11.0)
@@ -84,8 +85,8 @@ def test_parquet_timestamps_with_a_time_zone(tmp_path, well, rec):
     p = write_rig_data(tmp_path / "r.parquet", rec, units={"omega_td": "rpm"},
                        time_origin=datetime(2026, 1, 2, 3, 4, 5, tzinfo=timezone.utc))
     r = read_rig_segments(p, well)
-    assert r.report["time"]["origin"] == "2026-01-02T03:04:05.000000Z"
-    assert r.report["unit_source"]["omega_td"] == "file"
+    assert r.report.time.origin == "2026-01-02T03:04:05.000000Z"
+    assert r.report.channels["omega_td"].unit_source == "file"
     assert np.allclose(r.segments[0].omega_td, rec.omega_td, rtol=1e-14, atol=1e-14)
 
 
@@ -101,9 +102,9 @@ def test_uneven_sampling_is_resampled_by_linear_interpolation(tmp_path, well):
     p = tmp_path / "u.csv"
     p.write_text("\n".join(lines) + "\n")
     r = read_rig_segments(p, well)
-    s = r.report["sampling"]
-    assert not s["uniform"] and s["sample_rate"] == pytest.approx(50.0, rel=1e-3)
-    assert "resampled from uneven sampling" in s["resampled"] and "linear interpolation" in s["resampled"]
+    s = r.report.sampling
+    assert not s.uniform and s.sample_rate == pytest.approx(50.0, rel=1e-3)
+    assert "resampled from uneven sampling" in s.resampled and "linear interpolation" in s.resampled
     rec = r.segments[0]
     assert np.allclose(rec.tau_m, 1e4 + 100 * rec.time, rtol=0, atol=1e-7)  # linear: exact
     assert np.max(np.abs(rec.omega_td - (6 + np.sin(rec.time)))) < 0.03 ** 2 / 8 + 1e-12
@@ -122,9 +123,9 @@ def test_short_holes_are_bridged_long_ones_split_and_nans_reported(tmp_path, wel
         lines[i] = ",".join(cells)
     p.write_text("\n".join(lines) + "\n")
     r = read_rig_segments(p, well)
-    acts = {h["cause"]: h["action"] for h in r.report["holes"]}
+    acts = {h.cause: h.action for h in r.report.holes}
     assert acts == {"time jump": "bridged", "NaN in tau_m": "bridged", "NaN in omega_td": "split"}
-    assert r.report["nan"]["omega_td"]["count"] == 20 and r.report["nan"]["tau_m"]["count"] == 1
+    assert r.report.missing["omega_td"].count == 20 and r.report.missing["tau_m"].count == 1
     assert len(r.segments) == 2
     first = r.segments[0]
     k = 150  # t = 3.00 s, inside the bridged gap: the line between t = 2.98 and 3.06 s
@@ -144,24 +145,72 @@ ROWS = "".join(f"{0.02 * k:.2f},{6.0 + 0.01 * k},{1e4 + k}\n" for k in range(400
 
 
 @pytest.mark.parametrize("text, kwargs, needle", [
-    ("t,omega_td,tau_m\n" + ROWS, {}, "no column for channel time (the default header 'time'); the columns are 't', 'omega_td', 'tau_m'; map one with --column time=HEADER"),
-    ("time,omega_td,tau_m\n" + ROWS, {"columns": {"tau_m": "TQ"}}, "no column for channel tau_m (--column tau_m=TQ)"),
-    ("time,omega_td,tau_m\n" + ROWS, {"units": {"tau_m": "kft*lbz"}}, "--unit tau_m=kft*lbz: unknown unit 'kft*lbz'"),
-    ("time,omega_td,tau_m\n" + ROWS, {"units": {"tau_m": "rpm"}}, "--unit tau_m=rpm: unit 'rpm' is an angular velocity, not a torque"),
+    ("t,omega_td,tau_m\n" + ROWS, {}, "no column for channel time (the default header 'time'); the columns are 't', 'omega_td', 'tau_m'; map one with columns[\"time\"] = \"HEADER\""),
+    ("time,omega_td,tau_m\n" + ROWS, {"columns": {"tau_m": "TQ"}}, 'no column for channel tau_m (columns["tau_m"] = "TQ")'),
+    ("time,omega_td,tau_m\n" + ROWS, {"units": {"tau_m": "kft*lbz"}}, "units[\"tau_m\"] = \"kft*lbz\": unknown unit 'kft*lbz'"),
+    ("time,omega_td,tau_m\n" + ROWS, {"units": {"tau_m": "rpm"}}, "units[\"tau_m\"] = \"rpm\": unit 'rpm' is an angular velocity, not a torque"),
     ("time,omega_td,tau_m\n" + ROWS, {"units": {"omega_td": "Hz"}}, "names no angle"),
-    ("time,omega_td,tau_m\n" + ROWS, {"units": {"torque": "N*m"}}, "unknown channel 'torque'"),
-    ("time,omega_td [rpm],tau_m\n" + ROWS, {"units": {"omega_td": "rad/s"}}, "--unit omega_td=rad/s contradicts column 'omega_td [rpm]', which says rpm"),
+    ("time,omega_td,tau_m\n" + ROWS, {"units": {"torque": "N*m"}}, "units[\"torque\"]: unknown channel 'torque'"),
+    ("time,omega_td [rpm],tau_m\n" + ROWS, {"units": {"omega_td": "rad/s"}}, "units[\"omega_td\"] = \"rad/s\" contradicts column 'omega_td [rpm]', which says rpm"),
     ("time,omega_td,tau_m\n" + ROWS.replace("0.20,", "0.10,", 1), {}, "time does not increase at line 12 (0.18 s, then 0.1 s after the first sample)"),
     ("time,omega_td,tau_m\n" + "".join(f"{0.02 * k:.2f},nan,{k}\n" for k in range(50)), {}, "channel omega_td (column 'omega_td') has no finite value"),
     ("time,omega_td,tau_m\n" + ROWS.replace(",10001.0\n", ",ten\n"), {}, "column 'tau_m' line 3: 'ten' is not a number"),
     ("time,omega_td,tau_m\n2026-01-01T00:00:00,1,2\nyesterday,1,2\n", {}, "'yesterday' is neither a number nor an ISO 8601 timestamp"),
-    ("time,omega_td,tau_m\n2026-01-01T00:00:00,1,2\n2026-01-01T00:00:01,1,2\n", {"units": {"time": "ms"}}, "holds timestamps; --unit time=ms does not apply"),
+    ("time,omega_td,tau_m\n2026-01-01T00:00:00,1,2\n2026-01-01T00:00:01,1,2\n", {"units": {"time": "ms"}}, "holds timestamps; units[\"time\"] = \"ms\" does not apply"),
     ("time,omega_td,tau_m\n0,1\n", {}, "line 2 has 2 fields, the header 3"),
 ])
 def test_malformed_rig_data_is_one_line_naming_the_problem(tmp_path, well, text, kwargs, needle):
     with pytest.raises(RigDataError) as exc:
         read_rig_segments(_csv(tmp_path, text), well, **kwargs)
     assert needle in str(exc.value) and "\n" not in str(exc.value), str(exc.value)
+
+
+def test_messages_name_the_parameter_and_rename_parameters_rewrites_it(tmp_path, well):
+    """The library names its parameters, never a command-line flag; rename_parameters turns
+    each mention into what a caller calls it (the command line: its flags)."""
+    p = _csv(tmp_path, "time,omega_td,tau_m\n" + ROWS)
+    messages = []
+    for kwargs in ({"units": {"tau_m": "kft*lbz"}}, {"columns": {"tau_m": "TQ"}},
+                   {"max_bridge": -1.0}):
+        with pytest.raises(RigDataError) as exc:
+            read_rig_segments(p, well, **kwargs)
+        messages.append(str(exc.value))
+    assert messages[0].startswith(f'{p}: units["tau_m"] = "kft*lbz": unknown unit')
+    assert 'no column for channel tau_m (columns["tau_m"] = "TQ")' in messages[1]
+    assert messages[1].endswith('map one with columns["tau_m"] = "HEADER"')
+    assert messages[2] == "max_bridge = -1.0: must be >= 0 s"
+    assert not any("--" in m for m in messages), messages
+    seen = []
+
+    def spell(name, key, value):
+        seen.append((name, key, value))
+        return f"<{name}:{key}:{value}>"
+
+    assert harness.rig_data.rename_parameters(messages[1], spell) == messages[1].replace(
+        'columns["tau_m"] = "TQ"', "<columns:tau_m:TQ>").replace(
+        'columns["tau_m"] = "HEADER"', "<columns:tau_m:HEADER>")
+    assert seen == [("columns", "tau_m", "TQ"), ("columns", "tau_m", "HEADER")]
+    mentions = [harness.rig_data.mention("units", 'a"b', 'x "y"'),
+                harness.rig_data.mention("sample_rate", value=0.5),
+                harness.rig_data.mention("units", "time")]
+    seen.clear()
+    harness.rig_data.rename_parameters("; ".join(mentions), spell)
+    assert seen == [("units", 'a"b', 'x "y"'), ("sample_rate", None, "0.5"),
+                    ("units", "time", None)]
+
+
+def test_the_report_is_typed_and_the_records_hold_its_json(tmp_path, well, rec):
+    p = write_rig_data(tmp_path / "r.csv", rec, units={"omega_td": "rpm"}, omit=[(5.0, 6.0)])
+    r = read_rig_segments(p, well, units={"tau_m": "N*m"})
+    doc = r.report.to_dict()
+    assert json.loads(json.dumps(doc)) == doc
+    assert all(s.meta["rig_data"] == doc for s in r.segments)
+    assert doc["unit_source"] == {"omega_td": "file", "tau_m": "given",
+                                  "tau_surface": "SI (default)"}
+    assert doc["actions"] == r.summary() == r.report.sentences()
+    assert [s["samples"] for s in doc["segments"]] == [s.time.size for s in r.segments] == [250, 701]
+    assert r.segments[1].meta["segment"] == doc["segments"][1]
+    assert r.segments[1].meta["segment"]["start_s"] == pytest.approx(6.0)
 
 
 def test_unknown_file_type_and_missing_file(tmp_path, well):
@@ -174,7 +223,7 @@ def test_unknown_file_type_and_missing_file(tmp_path, well):
 def test_time_in_ms_from_an_offset(tmp_path, well):
     rows = "".join(f"{1_000_000 + 20 * k},{6.0},{1e4}\n" for k in range(100))
     r = read_rig_segments(_csv(tmp_path, "time [ms],omega_td,tau_m\n" + rows), well)
-    assert r.report["time"]["origin_s"] == 1000.0 and r.report["time"]["unit"] == "ms"
+    assert r.report.time.origin_s == 1000.0 and r.report.time.unit == "ms"
     assert r.segments[0].sample_rate == 50.0 and r.segments[0].duration == pytest.approx(1.98)
 
 
@@ -215,13 +264,16 @@ def test_other_delimiters_are_sniffed(tmp_path, well):
     for delim in (";", "\t", "|"):
         rows = "".join(f"{0.02 * k:.2f}{delim}6.0{delim}{1e4 + k}\n" for k in range(100))
         r = read_rig_segments(_csv(tmp_path, f"time{delim}omega_td{delim}tau_m\n" + rows), well)
-        assert r.report["delimiter"] == delim and r.segments[0].tau_m[3] == 10003.0
+        assert r.report.delimiter == delim and r.segments[0].tau_m[3] == 10003.0
 
 
 @pytest.mark.parametrize("text, extra, needle", [
     ("t,omega_td,tau_m\n" + ROWS, [], "no column for channel time"),
-    ("time,omega_td,tau_m\n" + ROWS, ["--unit", "tau_m=kft*lbz"], "unknown unit 'kft*lbz'"),
-    ("time,omega_td,tau_m\n" + ROWS, ["--unit", "omega_td=kN*m"], "is a torque, not an angular velocity"),
+    ("time,omega_td,tau_m\n" + ROWS, ["--unit", "tau_m=kft*lbz"], "--unit tau_m=kft*lbz: unknown unit 'kft*lbz'"),
+    ("time,omega_td,tau_m\n" + ROWS, ["--unit", "omega_td=kN*m"], "--unit omega_td=kN*m: unit 'kN*m' is a torque, not an angular velocity"),
+    ("time,omega_td,tau_m\n" + ROWS, ["--column", "tau_m=TQ"], "no column for channel tau_m (--column tau_m=TQ); the columns are 'time', 'omega_td', 'tau_m'; map one with --column tau_m=HEADER"),
+    ("time,omega_td,tau_m\n" + ROWS, ["--unit", "torque=N*m"], "--unit torque=...: unknown channel 'torque'"),
+    ("time,omega_td,tau_m\n" + ROWS, ["--max-bridge", "-1"], "--max-bridge -1.0: must be >= 0 s"),
     ("time,omega_td,tau_m\n" + ROWS.replace("0.20,", "0.10,", 1), [], "time does not increase"),
     ("time,omega_td,tau_m\n" + "".join(f"{0.02 * k:.2f},1,nan\n" for k in range(50)), [], "channel tau_m (column 'tau_m') has no finite value"),
 ])

@@ -25,7 +25,7 @@ from harness.campaign_folder import FolderLocked, SpecMismatch
 from harness.fmu import FmuError, FmuRunner, default_fmu, enumeration_items
 from harness.plots import plot_time_series
 from harness.record import Record, RecordFileError, load_record
-from harness.rig_data import MAX_BRIDGE, RigDataError
+from harness.rig_data import MAX_BRIDGE, RigDataError, rename_parameters
 from harness.start_values import check_start_values
 from harness.units import RPM
 from harness.well_file import WellFileError
@@ -404,6 +404,19 @@ def _pairs(items: Sequence[str], flag: str) -> dict[str, str]:
     return out
 
 
+#: The rig reader's parameters (harness.rig_data.read_rig_segments) as this command's flags.
+_RIG_FLAGS = {"columns": "--column", "units": "--unit", "sample_rate": "--sample-rate",
+              "max_bridge": "--max-bridge"}
+
+
+def _rig_flag(name: str, key: str | None, value: str | None) -> str:
+    """A reader's parameter as its flag: ``units["tau_m"] = "x"`` -> ``--unit tau_m=x``."""
+    flag = _RIG_FLAGS[name]
+    if key is not None:
+        return f"{flag} {key}={'...' if value is None else value}"
+    return flag if value is None else f"{flag} {value}"
+
+
 def _fit_plot(rec: Record, est: Any, wf: Any, png: str, title: str) -> Any:
     """Replay the record's well with the estimate (the well file's assumed mu_s when the
     method estimates none) and write the figure; the :class:`FitReport`."""
@@ -442,9 +455,13 @@ def cmd_estimate_data(args: argparse.Namespace, model: Path | None) -> int:
     refuse_unless(args.well is not None, f"{args.record} is rig data: give its well with "
                                          "--well WELL.toml (docs/well-file.md)")
     wf = read_well_file(args.well)
-    rig = read_rig_segments(args.record, wf, _pairs(args.column, "--column"),
-                            _pairs(args.unit, "--unit"), sample_rate=args.sample_rate,
-                            max_bridge=MAX_BRIDGE if args.max_bridge is None else args.max_bridge)
+    try:
+        rig = read_rig_segments(args.record, wf, _pairs(args.column, "--column"),
+                                _pairs(args.unit, "--unit"), sample_rate=args.sample_rate,
+                                max_bridge=MAX_BRIDGE if args.max_bridge is None
+                                else args.max_bridge)
+    except RigDataError as exc:  # the reader names its parameters; say the flags
+        raise RigDataError(rename_parameters(str(exc), _rig_flag)) from None
     rig = replace(rig, segments=[_corrected(r, args) for r in rig.segments])
     try:
         fe = estimate_rig_data(rig, args.method, ml_model=model)
@@ -454,15 +471,16 @@ def cmd_estimate_data(args: argparse.Namespace, model: Path | None) -> int:
     fit = _fit_plot(rig.segments[fe.replay_segment], est, wf, args.plot,
                     f"{wf.name}, {args.record.name}") if args.plot else None
     if args.json:
-        row = {**est.as_dict(), "well": wf.describe(), "data": rig.report, **fe.as_dict(),
+        row = {**est.as_dict(), "well": wf.describe(), "data": rig.report.to_dict(),
+               **fe.as_dict(),
                "fit": None if fit is None else fit.as_dict()}
         if model is not None:
             row["ml_model"] = str(model)
         print(json.dumps(row, default=float))
         return 0
     rep = rig.report
-    print(f"data: {args.record} ({rep['format']}, {rep['rows']} rows; " + ", ".join(
-        f"{ch} <- '{col}' [{rep['units'].get(ch)}]" for ch, col in rep["columns"].items()) + ")")
+    print(f"data: {args.record} ({rep.format}, {rep.rows} rows; " + ", ".join(
+        f"{ch} <- '{col}' [{rep.units.get(ch)}]" for ch, col in rep.columns.items()) + ")")
     for line in rig.summary():
         print(f"  {line}")
     if model is not None:

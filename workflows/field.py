@@ -86,7 +86,7 @@ class FieldEstimate:
         As the method returns it (for the rdf from several pieces: the combined mu_k, the
         diagnostics of the piece with the most kinematic samples).
     used : list of int
-        The pieces (``rig.report["segments"]`` indices) the estimate rests on.
+        The pieces (``rig.report.segments`` indices) the estimate rests on.
     how : str
         One sentence: which pieces and how they were combined.
     skipped : dict
@@ -107,8 +107,8 @@ class FieldEstimate:
 
 
 def _span(rig: RigData, k: int) -> str:
-    d = rig.report["segments"][k]
-    return f"piece {k + 1} ({d['start_s']:.1f}-{d['end_s']:.1f} s)"
+    d = rig.report.segments[k]
+    return f"piece {k + 1} ({d.start_s:.1f}-{d.end_s:.1f} s)"
 
 
 def estimate_rig_data(rig: RigData, method: str, *, ml_model: Any = None) -> FieldEstimate:
