@@ -23,6 +23,8 @@ key                          content
 ``record.tau_m``             float64 motor torque [N*m]
 ``record.omega_td``          float64 top-drive speed [rad/s]
 ``record.tau_surface``       float64 surface torque [N*m] (only when the record has it)
+``record.bit_depth``         float64 bit depth (measured depth) [m] (only when the record has it)
+``record.hole_depth``        float64 hole depth (measured depth) [m] (only when the record has it)
 ``truth.time``               float64 [s] (only when a ground truth was saved; same for all below)
 ``truth.omega_bit``          float64 bit speed [rad/s]
 ``truth.min_omega``          float64 signed minimum over the string of omega [rad/s]
@@ -30,6 +32,8 @@ key                          content
 ``truth.clean.<channel>``    float64 noise-free measured channel (when the record carries noise)
 ===========================  =====================================================================
 
+Files without ``record.bit_depth`` / ``record.hole_depth`` (all files written before they
+existed) load with None there; readers that ignore unknown keys read the new files too.
 Arrays are stored bit for bit and the JSON floats with ``repr`` precision, so a save/load round
 trip is exact. Files are written to a temporary name and renamed, so a reader never sees a
 half-written file.
@@ -50,6 +54,10 @@ from .fmu import StartValue
 
 FORMAT = "drillstring-record/1"
 MEASURED_CHANNELS = ("tau_m", "omega_td", "tau_surface")
+#: Optional depth channels a rig log may carry (drilling logs: where the bit is) [m].
+DEPTH_CHANNELS = ("bit_depth", "hole_depth")
+#: Every time series a record may hold besides time.
+SERIES = MEASURED_CHANNELS + DEPTH_CHANNELS
 TRUTH_CHANNELS = ("omega_bit", "min_omega", "stuck_fraction")
 #: Parameters an estimator must estimate: :meth:`Record.parameter` refuses them.
 UNKNOWNS = ("mu_s", "mu_k")
@@ -104,6 +112,10 @@ class Record:
         Free-form JSON-able extras (campaign name, run id, sampled point ...). A simulated
         record under a constant set-point holds it as ``omega_sp`` [rad/s] (what a replay of
         the record needs; absent when a schedule drove the set-point).
+    bit_depth, hole_depth : ndarray or None
+        Measured depth of the bit and of the hole [m] (rig logs that carry them; None
+        otherwise). Not read by the estimators: a drilling log uses them to find where the bit
+        is off bottom.
     """
 
     time: np.ndarray
@@ -119,10 +131,12 @@ class Record:
     fmu_guid: str | None = None
     version: str | None = PROJECT_VERSION
     meta: dict[str, Any] = field(default_factory=dict)
+    bit_depth: np.ndarray | None = None
+    hole_depth: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = np.shape(self.time)[0]
-        for name in MEASURED_CHANNELS:
+        for name in SERIES:
             x = getattr(self, name)
             if x is None:
                 continue
@@ -167,7 +181,7 @@ class Record:
             raise ValueError(f"duration {duration} s is not within the record's "
                              f"{self.duration:g} s")
         n = int(round(duration * self.sample_rate)) + 1
-        cut = {c: getattr(self, c)[:n].copy() for c in ("time",) + MEASURED_CHANNELS
+        cut = {c: getattr(self, c)[:n].copy() for c in ("time",) + SERIES
                if getattr(self, c) is not None}
         return replace(self, **cut)
 
@@ -202,7 +216,7 @@ class Record:
         """Exact equality: every array bit for bit (and dtype), every metadata item."""
         if not isinstance(other, Record):
             return False
-        for name in ("time",) + MEASURED_CHANNELS:
+        for name in ("time",) + SERIES:
             if not _arrays_identical(getattr(self, name), getattr(other, name)):
                 return False
         return _json_roundtrip(self.metadata()) == _json_roundtrip(other.metadata())
@@ -309,8 +323,9 @@ def save_record(path: str | os.PathLike, record: Record, truth: GroundTruth | No
         "record.tau_m": np.asarray(record.tau_m),
         "record.omega_td": np.asarray(record.omega_td),
     }
-    if record.tau_surface is not None:
-        arrays["record.tau_surface"] = np.asarray(record.tau_surface)
+    for name in ("tau_surface",) + DEPTH_CHANNELS:
+        if getattr(record, name) is not None:
+            arrays[f"record.{name}"] = np.asarray(getattr(record, name))
     if truth is not None:
         arrays["truth.time"] = np.asarray(truth.time)
         for name in TRUTH_CHANNELS:
@@ -363,6 +378,8 @@ def _record_from(data: Mapping[str, np.ndarray]) -> Record:
         fmu_guid=meta["fmu_guid"],
         version=meta["version"],
         meta=meta["meta"],
+        bit_depth=data.get("record.bit_depth"),
+        hole_depth=data.get("record.hole_depth"),
     )
 
 
