@@ -1,62 +1,86 @@
-"""Rig files both ways: a CSV, LAS 2.0 or Parquet file as a :class:`Table` of columns, and a
-:class:`~harness.record.Record` written as such a file (:func:`write_rig_data`).
+"""Rig files in: a CSV, LAS 2.0 or Parquet file as a :class:`Table` of columns.
 
 The reader (:mod:`harness.rig_data`) takes a :class:`Table` from here: its columns as read
-(strings from a CSV, numbers from LAS and Parquet, :class:`Timestamps` from a Parquet
-timestamp column), the units the file declares and how to name a row in messages.
+(float64 arrays, :class:`Timestamps`, or arrow string arrays for text that is neither), the
+units the file declares, how to name a row in messages, and notes for the report.
+
+CSV goes through pyarrow's columnar reader (``pyarrow.csv``, multithreaded): the delimiter and
+the decimal mark are found from the first 64 KiB, ``#`` comment lines and blank lines above the
+header are skipped, ISO 8601 timestamps are read by arrow or, when arrow cannot (no zero
+padding, ``2009-7-3 18:04:32``), by :func:`parse_timestamps`.
 """
 
 from __future__ import annotations
 
 import csv
-import os
+import io
+import json
+import re
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable
 
 import numpy as np
 
 from .model_variables import plant_variable
-from .record import Record
-from .units import si_factor
 
 #: The channels a rig file may hold, and those it must.
-CHANNELS = ("time", "omega_td", "tau_m", "tau_surface")
+CHANNELS = ("time", "omega_td", "tau_m", "tau_surface", "bit_depth", "hole_depth")
 REQUIRED_CHANNELS = ("time", "omega_td", "tau_m")
+#: Channels of length (depths), in metres.
+LENGTH_CHANNELS = ("bit_depth", "hole_depth")
 #: File formats by suffix.
 FORMATS = {".csv": "csv", ".txt": "csv", ".tsv": "csv", ".las": "las", ".parquet": "parquet",
            ".pq": "parquet"}
 #: Cells that mean "no value".
 NULL_SPELLINGS = {"", "nan", "NaN", "NAN", "NA", "N/A", "null", "NULL", "None", "-"}
+#: The bytes read to find the header, the delimiter and the decimal mark.
+SAMPLE_BYTES = 1 << 16
 
 
 class RigDataError(ValueError):
     """Rig data that cannot be used; the message is one line naming the file and the problem."""
 
 
+# ---------------------------------------------------------------------------------- messages
+def mention(name: str, key: str | None = None, value: Any = None) -> str:
+    """A parameter of :func:`harness.rig_data.read_rig_segments` as the messages name it:
+    ``sample_rate = 0.5``, ``columns["time"]``, ``units["tau_m"] = "kft*lbf"`` (strings as JSON)."""
+    text = name if key is None else f"{name}[{json.dumps(key)}]"
+    if value is None:
+        return text
+    return f"{text} = {json.dumps(value) if isinstance(value, str) else value}"
+
+
+_JSON_STRING = r'"((?:[^"\\]|\\.)*)"'
+#: The reader's parameters that take one number.
+SCALAR_PARAMETERS = ("sample_rate", "max_bridge", "max_frozen")
+_MENTION = re.compile(rf"\b(columns|units)\[{_JSON_STRING}\](?: = {_JSON_STRING})?"
+                      rf"|\b({'|'.join(SCALAR_PARAMETERS)})\b(?: = ([^\s:;,]+))?")
+
+
+def rename_parameters(message: str, spell: Callable[[str, str | None, str | None], str]) -> str:
+    """``message`` with every :func:`mention` of a parameter replaced by
+    ``spell(name, key, value)`` (key and value None where the mention has none; the value as
+    text): how a command line names its flags instead."""
+
+    def one(m: re.Match[str]) -> str:
+        if m.group(1):
+            value = None if m.group(3) is None else json.loads(f'"{m.group(3)}"')
+            return spell(m.group(1), json.loads(f'"{m.group(2)}"'), value)
+        return spell(m.group(4), None, m.group(5))
+
+    return _MENTION.sub(one, message)
+
+
 def si_unit(channel: str) -> str:
-    """The SI unit of a channel (the FMU's declared unit; seconds for time)."""
-    return "s" if channel == "time" else str(plant_variable(channel).unit)
-
-
-# ---------------------------------------------------------------------------------- the files
-@dataclass
-class Table:
-    """A file's columns as read: header -> strings (CSV), numbers (LAS, Parquet) or
-    :class:`Timestamps`; the units the file declares per header; how to name a row in messages
-    (``row_label`` and the number of the first data row); format notes for the report."""
-
-    columns: dict[str, Any]
-    units: dict[str, str]
-    format: str
-    row_label: str
-    first_row: int
-    notes: dict[str, Any] = field(default_factory=dict)
-
-    def where(self, i: int) -> str:
-        """Data row ``i`` (0-based) as the file numbers it, e.g. ``line 12``."""
-        return f"{self.row_label} {self.first_row + i}"
+    """The SI unit of a channel (the FMU's declared unit; seconds for time, metres for the
+    depths)."""
+    if channel == "time":
+        return "s"
+    if channel in LENGTH_CHANNELS:
+        return "m"
+    return str(plant_variable(channel).unit)
 
 
 @dataclass
@@ -71,72 +95,244 @@ class Timestamps:
         return int(self.ns.size)
 
 
-def _read_csv(path: Path) -> Table:
-    text = path.read_text(errors="replace")
-    lines = text.splitlines()
+@dataclass
+class Table:
+    """A file's columns as read.
+
+    Attributes
+    ----------
+    columns : dict
+        Header -> float64 array (LAS), :class:`Timestamps`, or a pyarrow array of numbers
+        or of text (what arrow could not read as numbers or timestamps), converted when a
+        channel reads it (:func:`column_numbers`). A header that appears more than once holds
+        its first column; :attr:`duplicated` counts them.
+    units : dict
+        Header -> the unit the file declares (LAS curve unit, Parquet ``unit`` metadata).
+    format : str
+        ``csv``, ``las`` or ``parquet``.
+    row_label, first_row : str, int
+        How messages name data row 0 (``line 2``, ``data row 1``, ``row 1``).
+    rows : int
+        Data rows.
+    duplicated : dict
+        Header -> how many columns carry it, for headers on more than one column.
+    null_value : float or None
+        The file's own null value (LAS ``NULL``), None when it declares none.
+    nan_is_null : bool
+        Whether the NaN cells were the file's null value (LAS: lasio reads NULL as NaN).
+    notes : dict
+        Format details for the report (``delimiter``, ``decimal_point``, ``index_curve``).
+    """
+
+    columns: dict[str, Any]
+    units: dict[str, str]
+    format: str
+    row_label: str
+    first_row: int
+    rows: int
+    duplicated: dict[str, int] = field(default_factory=dict)
+    null_value: float | None = None
+    nan_is_null: bool = False
+    notes: dict[str, Any] = field(default_factory=dict)
+
+    def where(self, i: int) -> str:
+        """Data row ``i`` (0-based) as the file numbers it, e.g. ``line 12``."""
+        return f"{self.row_label} {self.first_row + i}"
+
+    def release(self) -> None:
+        """Forget the columns (their memory), once the channels are read from them."""
+        self.columns = {h: None for h in self.columns}
+
+
+# ---------------------------------------------------------------------------------- arrow
+def _arrow_columns(table: Any) -> tuple[dict[str, Any], dict[str, int]]:
+    """An arrow table's columns as :class:`Table` columns, and the duplicated headers."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+
+    columns: dict[str, Any] = {}
+    counts: dict[str, int] = {}
+    for name, col in zip(table.column_names, table.columns):
+        counts[name] = counts.get(name, 0) + 1
+        if name in columns:
+            continue
+        t = col.type
+        if pa.types.is_timestamp(t):
+            ns = col.cast(pa.timestamp("ns", tz=t.tz)).cast(pa.int64())
+            columns[name] = Timestamps(ns.fill_null(0).to_numpy().astype(np.int64),
+                                       col.is_null().to_numpy(zero_copy_only=False), t.tz)
+        elif (pa.types.is_integer(t) or pa.types.is_floating(t) or pa.types.is_null(t)
+              or pa.types.is_string(t) or pa.types.is_large_string(t)):
+            columns[name] = col  # numbers are converted when a channel reads them
+        else:  # dates, times of day, booleans: as the text they were
+            columns[name] = pc.cast(col, pa.string())
+    return columns, {h: n for h, n in counts.items() if n > 1}
+
+
+# ---------------------------------------------------------------------------------- CSV
+_CANDIDATE_DELIMITERS = (",", ";", "\t", "|")
+
+
+def _fields(line: str, delimiter: str) -> int:
+    if delimiter == " ":
+        return len(line.split())
+    return len(next(csv.reader([line], delimiter=delimiter)))
+
+
+def _delimiter(header: str, sample: list[str]) -> str:
+    """The delimiter that gives the header more than one field and every sample line as many
+    (the most fields wins); whitespace when only that works; else a comma."""
+    best, best_n = None, 1
+    for d in _CANDIDATE_DELIMITERS:
+        n = _fields(header, d)
+        if n > best_n and all(_fields(line, d) == n for line in sample):
+            best, best_n = d, n
+    if best is not None:
+        return best
+    n = _fields(header, " ")
+    if n > 1 and all(_fields(line, " ") == n for line in sample):
+        return " "
+    return ","
+
+
+_DECIMAL_COMMA_CELL = r"^\s*[-+]?\d+,\d+(?:[eE][-+]?\d+)?\s*$"
+_DECIMAL_POINT_CELL = r"^\s*[-+]?(?:\d+\.\d*|\.\d+)(?:[eE][-+]?\d+)?\s*$"
+
+
+def _decimal_point(delimiter: str, sample: list[str]) -> str:
+    """``,`` when the cells of a file not delimited by commas write numbers as ``1,5`` and
+    none as ``1.5``; else ``.``."""
+    if delimiter == ",":
+        return "."
+    cells = [c for line in sample for c in (line.split() if delimiter == " "
+                                            else next(csv.reader([line], delimiter=delimiter)))]
+    comma = any(re.match(_DECIMAL_COMMA_CELL, c) for c in cells)
+    point = any(re.match(_DECIMAL_POINT_CELL, c) for c in cells)
+    return "," if comma and not point else "."
+
+
+@dataclass
+class _CsvLayout:
+    """Where a CSV's data start (byte offset, line number), its header and dialect."""
+
+    offset: int
+    first_line: int
+    header: list[str]
+    delimiter: str
+    decimal_point: str
+
+
+def _csv_layout(head: bytes, path: Path, whole: bool) -> _CsvLayout:
+    """The layout from the file's first bytes (``whole``: they are the whole file)."""
+    lines = head.splitlines(keepends=True)
+    if not whole and lines:
+        lines = lines[:-1]  # the last may be cut off
+    texts = [ln.decode("utf-8", errors="replace") for ln in lines]
+    if texts and texts[0].startswith("\ufeff"):
+        texts[0] = texts[0][1:]  # a UTF-8 byte-order mark
     skip = 0
-    while skip < len(lines) and (not lines[skip].strip() or lines[skip].lstrip().startswith("#")):
+    while skip < len(texts) and (not texts[skip].strip() or texts[skip].lstrip().startswith("#")):
         skip += 1
-    if skip == len(lines):
+    if skip == len(texts):
         raise RigDataError(f"{path}: no header row (the file is empty or all comments)")
-    sample = "\n".join(lines[skip:skip + 20])
+    header_line = texts[skip].rstrip("\r\n")
+    sample = [t.rstrip("\r\n") for t in texts[skip + 1:skip + 21] if t.strip()]
+    delimiter = _delimiter(header_line, sample)
+    header = (header_line.split() if delimiter == " "
+              else [h.strip() for h in next(csv.reader([header_line], delimiter=delimiter))])
+    return _CsvLayout(sum(len(ln) for ln in lines[:skip + 1]), skip + 2, header, delimiter,
+                      _decimal_point(delimiter, sample))
+
+
+def _first_bad_row(path: Path, lay: _CsvLayout) -> tuple[int, int]:
+    """(line number, fields) of the first data row whose fields do not match the header."""
+    with open(path, "rb") as f:
+        f.seek(lay.offset)
+        for k, raw in enumerate(f):
+            line = raw.decode("utf-8", errors="replace").rstrip("\r\n")
+            if line.strip() and _fields(line, lay.delimiter) != len(lay.header):
+                return lay.first_line + k, _fields(line, lay.delimiter)
+    return lay.first_line, len(lay.header)  # arrow saw one; unreachable in practice
+
+
+def _read_csv(path: Path) -> Table:
+    import pyarrow as pa
+    import pyarrow.csv as pacsv
+
+    with open(path, "rb") as f:
+        head = f.read(SAMPLE_BYTES + 1)
+    lay = _csv_layout(head[:SAMPLE_BYTES], path, whole=len(head) <= SAMPLE_BYTES)
+    if lay.delimiter == " ":  # runs of blanks: arrow takes one character
+        with open(path, "rb") as f:
+            f.seek(lay.offset)
+            text = "\n".join(",".join(ln.split()) for ln in io.TextIOWrapper(f, "utf-8"))
+        source: Any = io.BytesIO(text.encode())
+    else:
+        source = pa.input_stream(str(path))
+        source.read(lay.offset)
+    bad: list[Any] = []
+
+    def invalid(row: Any) -> str:
+        bad.append(row)
+        return "skip"
+
     try:
-        dialect = csv.Sniffer().sniff(sample, delimiters=",;\t| ")
-        delimiter = dialect.delimiter
-    except csv.Error:
-        delimiter = ","
-    rows = list(csv.reader(lines[skip:], delimiter=delimiter,
-                           skipinitialspace=delimiter == " "))
-    header = [h.strip() for h in rows[0]]
-    data = [r for r in rows[1:] if any(c.strip() for c in r)]
-    columns: dict[str, Any] = {h: [] for h in header}
-    for n, r in enumerate(data):
-        if len(r) != len(header):
-            raise RigDataError(f"{path}: line {skip + 2 + n} has {len(r)} fields, the header "
-                               f"{len(header)} (delimiter {delimiter!r})")
-        for h, v in zip(header, r):
-            columns[h].append(v.strip())
-    return Table(columns, {}, "csv", "line", skip + 2, {"delimiter": delimiter})
+        table = pacsv.read_csv(
+            source, read_options=pacsv.ReadOptions(column_names=lay.header),
+            parse_options=pacsv.ParseOptions(
+                delimiter="," if lay.delimiter == " " else lay.delimiter,
+                invalid_row_handler=invalid),
+            convert_options=pacsv.ConvertOptions(
+                null_values=sorted(NULL_SPELLINGS), strings_can_be_null=True,
+                quoted_strings_can_be_null=True, decimal_point=lay.decimal_point))
+    except (pa.ArrowInvalid, pa.ArrowNotImplementedError) as exc:
+        raise RigDataError(f"{path}: not a readable CSV file ({' '.join(str(exc).split())})"
+                           ) from None
+    if bad:
+        line, n = _first_bad_row(path, lay)
+        raise RigDataError(f"{path}: line {line} has {n} fields, the header {len(lay.header)} "
+                           f"(delimiter {lay.delimiter!r})")
+    columns, duplicated = _arrow_columns(table)
+    return Table(columns, {}, "csv", "line", lay.first_line, table.num_rows, duplicated,
+                 notes={"delimiter": lay.delimiter, "decimal_point": lay.decimal_point})
 
 
+# ---------------------------------------------------------------------------------- LAS, Parquet
 def _read_las(path: Path) -> Table:
     import lasio
 
-    try:
-        las = lasio.read(str(path))
+    try:  # lasio reads the NULL value as NaN (null_policy "strict", its fast engine)
+        las = lasio.read(str(path), engine="numpy", null_policy="strict")
     except Exception as exc:  # lasio raises many kinds for a malformed file
         raise RigDataError(f"{path}: not a readable LAS file ({exc})") from None
-    columns = {c.mnemonic: np.asarray(c.data, dtype=float) for c in las.curves}
+    columns: dict[str, Any] = {}
+    counts: dict[str, int] = {}
+    for c in las.curves:
+        counts[c.mnemonic] = counts.get(c.mnemonic, 0) + 1
+        columns.setdefault(c.mnemonic, np.asarray(c.data, dtype=float))
     units = {c.mnemonic: c.unit for c in las.curves if c.unit}
-    return Table(columns, units, "las", "data row", 1,
+    null = las.well["NULL"].value if "NULL" in las.well else None
+    try:
+        null_value = None if null in (None, "") else float(null)
+    except (TypeError, ValueError):
+        raise RigDataError(f"{path}: the LAS NULL value {null!r} is not a number") from None
+    rows = len(las.curves[0].data) if las.curves else 0
+    return Table(columns, units, "las", "data row", 1, rows,
+                 {h: n for h, n in counts.items() if n > 1}, null_value, null_value is not None,
                  {"index_curve": las.curves[0].mnemonic if las.curves else None})
 
 
 def _read_parquet(path: Path) -> Table:
-    import pyarrow as pa
     import pyarrow.parquet as pq
 
     try:
         table = pq.read_table(str(path))
     except Exception as exc:  # pyarrow.ArrowInvalid and friends
         raise RigDataError(f"{path}: not a readable Parquet file ({exc})") from None
-    columns: dict[str, Any] = {}
-    units: dict[str, str] = {}
-    for f in table.schema:
-        col = table.column(f.name)
-        if pa.types.is_timestamp(f.type):
-            tz = f.type.tz
-            ns = col.cast(pa.timestamp("ns", tz=tz)).cast(pa.int64()).to_numpy(zero_copy_only=False)
-            mask = col.is_null().to_numpy(zero_copy_only=False)
-            columns[f.name] = Timestamps(ns.astype(np.int64), mask, tz)
-        elif pa.types.is_integer(f.type) or pa.types.is_floating(f.type):
-            columns[f.name] = col.cast(pa.float64()).fill_null(float("nan")).to_numpy(
-                zero_copy_only=False)
-        else:
-            columns[f.name] = [None if v is None else str(v) for v in col.to_pylist()]
-        if f.metadata and b"unit" in f.metadata:
-            units[f.name] = f.metadata[b"unit"].decode()
-    return Table(columns, units, "parquet", "row", 1)
+    columns, duplicated = _arrow_columns(table)
+    units = {f.name: f.metadata[b"unit"].decode() for f in table.schema
+             if f.metadata and b"unit" in f.metadata}
+    return Table(columns, units, "parquet", "row", 1, table.num_rows, duplicated)
 
 
 def read_table(path: Path) -> Table:
@@ -151,159 +347,140 @@ def read_table(path: Path) -> Table:
     return {"csv": _read_csv, "las": _read_las, "parquet": _read_parquet}[fmt](path)
 
 
+# ---------------------------------------------------------------------------------- cells
+def is_text(values: Any) -> bool:
+    """Whether a column is text (an arrow string array), neither numbers nor timestamps."""
+    import pyarrow as pa
+
+    return not isinstance(values, (np.ndarray, Timestamps)) and pa.types.is_string(values.type)
+
+
+def first_text(values: Any) -> str | None:
+    """The first cell of a text column that is not a null spelling (None when there is none)."""
+    import pyarrow.compute as pc
+
+    valid = values.drop_null()
+    if len(valid) == 0:
+        return None
+    trimmed = pc.utf8_trim_whitespace(valid)
+    real = trimmed.filter(pc.invert(pc.is_in(trimmed, value_set=_null_set())))
+    return None if len(real) == 0 else str(real[0])
+
+
+def _null_set() -> Any:
+    import pyarrow as pa
+
+    return pa.array(sorted(NULL_SPELLINGS))
+
+
 def column_numbers(values: Any, table: Table, column: str, path: Path) -> np.ndarray:
-    """A column as float64 (NaN for the null spellings); RigDataError naming the first cell
-    that is not a number."""
+    """A column as float64 (NaN for empty cells and the null spellings); RigDataError naming
+    the first cell that is not a number."""
     if isinstance(values, np.ndarray):
         return values.astype(float)
     if isinstance(values, Timestamps):
         raise RigDataError(f"{path}: column '{column}' holds timestamps, not numbers")
-    out = np.empty(len(values))
-    for i, v in enumerate(values):
-        if v is None or v in NULL_SPELLINGS:
-            out[i] = np.nan
-            continue
+    import pyarrow as pa
+    import pyarrow.compute as pc
+
+    if not is_text(values):  # arrow's numbers; nulls become NaN
+        return np.require(values.cast(pa.float64()).to_numpy(), requirements="W")
+    cells = pc.utf8_trim_whitespace(values)
+    cells = pc.if_else(pc.is_in(cells, value_set=_null_set()), pa.scalar(None, pa.string()),
+                       cells)
+    if table.notes.get("decimal_point") == ",":
+        cells = pc.replace_substring(cells, ",", ".")
+    try:
+        return np.array(cells.cast(pa.float64()).fill_null(np.nan).to_numpy(), dtype=float)
+    except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
+        pass
+    for i, v in enumerate(values.to_pylist()):  # only to name the cell
         try:
-            out[i] = float(v)
+            if v is not None and v.strip() not in NULL_SPELLINGS:
+                float(v.strip().replace(",", ".") if table.notes.get("decimal_point") == ","
+                      else v)
         except ValueError:
             raise RigDataError(f"{path}: column '{column}' {table.where(i)}: {v!r} is not a "
                                f"number") from None
-    return out
+    raise RigDataError(f"{path}: column '{column}' is not numbers")  # arrow and Python disagree
 
 
-def parse_timestamps(values: Sequence[Any], table: Table, column: str,
-                     path: Path) -> Timestamps:
-    """ISO 8601 strings as :class:`Timestamps` (UTC when they carry a zone); RigDataError
-    naming the first that is none, or where zoned and zone-less timestamps mix."""
-    ns = np.zeros(len(values), dtype=np.int64)
-    missing = np.zeros(len(values), dtype=bool)
-    aware: set[bool] = set()
-    for i, v in enumerate(values):
-        if v is None or v in NULL_SPELLINGS:
-            missing[i] = True
-            continue
-        try:
-            d = datetime.fromisoformat(str(v))
-        except ValueError:
-            raise RigDataError(f"{path}: time column '{column}' {table.where(i)}: {v!r} is "
-                               f"neither a number nor an ISO 8601 timestamp") from None
-        aware.add(d.tzinfo is not None)
-        if len(aware) > 1:
-            raise RigDataError(f"{path}: time column '{column}' {table.where(i)}: {v!r} mixes "
-                               f"timestamps with and without a time zone")
-        if d.tzinfo is not None:
-            d = d.astimezone(timezone.utc).replace(tzinfo=None)
-        delta = d - datetime(1970, 1, 1)
-        ns[i] = (delta.days * 86400 + delta.seconds) * 1_000_000_000 + delta.microseconds * 1000
-    return Timestamps(ns, missing, "UTC" if True in aware else None)
+# ISO 8601 date, optional time (1-2 digit fields: rigs write 2009-7-3 18:04:32), fraction, zone
+_ISO = (r"^\s*(?P<y>\d{4})-(?P<mo>\d{1,2})-(?P<d>\d{1,2})"
+        r"(?:[T ](?P<h>\d{1,2}):(?P<mi>\d{1,2})(?::(?P<s>\d{1,2})(?:[.,](?P<f>\d{1,9}))?)?)?"
+        r"\s*(?P<z>Z|[+-]\d{2}(?::?\d{2})?)?\s*$")
 
 
-
-# ---------------------------------------------------------------------------------- writing
-def write_rig_data(path: str | os.PathLike, record: Record, *,
-                   columns: Mapping[str, str] | None = None,
-                   units: Mapping[str, str] | None = None,
-                   time_origin: float | datetime = 0.0,
-                   omit: Sequence[tuple[float, float]] = (),
-                   digits: int | None = None,
-                   delimiter: str = ",",
-                   units_in_header: bool = True) -> Path:
-    """Write a record as a rig file (CSV, LAS or Parquet by the suffix of ``path``).
-
-    Parameters
-    ----------
-    columns : mapping, optional
-        Channel -> header (LAS: the curve mnemonic); default the channel names.
-    units : mapping, optional
-        Channel -> unit to write in (pint), e.g. ``{"omega_td": "rpm", "tau_m": "kft*lbf"}``;
-        default SI. CSV puts them in the header (``TD_RPM [rpm]``) unless
-        ``units_in_header`` is False; LAS in the curve's unit, Parquet in the field's ``unit``
-        metadata.
-    time_origin : float or datetime
-        Added to the record's time: seconds (a number), or a datetime, written as ISO 8601
-        timestamps (CSV) or a timestamp column (Parquet; LAS needs a number).
-    omit : sequence of (t0, t1)
-        Leave out the samples with t0 <= time < t1 (record time [s]): gaps.
-    digits : int, optional
-        Significant digits of the numbers (CSV and LAS); default all (exact round trip).
-    """
-    p = Path(path)
-    fmt = FORMATS.get(p.suffix.lower())
-    if fmt is None:
-        raise ValueError(f"{p}: unknown rig-file suffix; use one of {sorted(FORMATS)}")
-    columns, units = dict(columns or {}), dict(units or {})
-    keep = np.ones(record.time.size, dtype=bool)
-    for a, b in omit:
-        keep &= ~((record.time >= a) & (record.time < b))
-    chans = [c for c in CHANNELS[1:] if getattr(record, c) is not None]
-    data = {c: np.asarray(getattr(record, c), float)[keep]
-            / si_factor(units.get(c, si_unit(c)), si_unit(c), c) for c in chans}
-    t_rel = np.asarray(record.time, float)[keep]
-    stamped = isinstance(time_origin, datetime)
-    t_unit = units.get("time", "s")
-    if stamped and "time" in units:
-        raise ValueError("a datetime time_origin writes timestamps, which take no unit")
-    t_num = None if stamped else (t_rel + float(time_origin)) / si_factor(t_unit, "s", "time")
-    num = (lambda x: repr(float(x))) if digits is None else (lambda x: f"{x:.{digits}g}")
-    p.parent.mkdir(parents=True, exist_ok=True)
-    if fmt == "csv":
-        def head(c: str) -> str:
-            h = columns.get(c, c)
-            unit = None if (c == "time" and stamped) else units.get(c)
-            return f"{h} [{unit}]" if unit and units_in_header else h
-
-        if stamped:
-            base = np.datetime64(time_origin.replace(tzinfo=None), "ns")
-            ns = base + np.rint(t_rel * 1e9).astype("timedelta64[ns]")
-            suffix = "Z" if time_origin.tzinfo is not None else ""
-            whole_ms = bool(np.all(ns.astype(np.int64) % 1_000_000 == 0))
-            t_text = [s + suffix for s in np.datetime_as_string(ns, unit="ms" if whole_ms else "us")]
-        else:
-            t_text = [num(x) for x in t_num]
-        with p.open("w", newline="") as f:
-            w = csv.writer(f, delimiter=delimiter)
-            w.writerow([head("time")] + [head(c) for c in chans])
-            cols = [data[c] for c in chans]
-            for i in range(t_rel.size):
-                w.writerow([t_text[i]] + [num(col[i]) for col in cols])
-    elif fmt == "las":
-        import lasio
-
-        if stamped:
-            raise ValueError("LAS needs a numeric time index: give time_origin in seconds")
-        las = lasio.LASFile()
-        las.well["WELL"].value = str(record.meta.get("well", {}).get("name", ""))
-        las.append_curve(columns.get("time", "TIME"), t_num, unit=t_unit, descr="time")
-        for c in chans:
-            las.append_curve(columns.get(c, c.upper()), data[c], unit=units.get(c, si_unit(c)),
-                             descr=c)
-        with p.open("w") as f:
-            las.write(f, version=2.0, fmt="%.17g" if digits is None else f"%.{digits}g")
-    else:
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-
-        fields, arrays = [], []
-        if stamped:
-            base = np.datetime64(time_origin.replace(tzinfo=None), "ns")
-            ns = base + np.rint(t_rel * 1e9).astype("timedelta64[ns]")
-            tz = "UTC" if time_origin.tzinfo is not None else None
-            fields.append(pa.field(columns.get("time", "time"), pa.timestamp("ns", tz=tz)))
-            arrays.append(pa.array(ns.astype(np.int64), type=pa.timestamp("ns", tz=tz)))
-        else:
-            fields.append(pa.field(columns.get("time", "time"), pa.float64(),
-                                   metadata={"unit": t_unit}))
-            arrays.append(pa.array(t_num))
-        for c in chans:
-            fields.append(pa.field(columns.get(c, c), pa.float64(),
-                                   metadata={"unit": units.get(c, si_unit(c))}))
-            arrays.append(pa.array(data[c]))
-        pq.write_table(pa.Table.from_arrays(arrays, schema=pa.schema(fields)), str(p))
-    return p
+def _days_from_civil(y: np.ndarray, m: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Days since 1970-01-01 of proleptic Gregorian dates (H. Hinnant's algorithm)."""
+    y = y - (m <= 2)
+    era = np.floor_divide(y, 400)
+    yoe = y - era * 400
+    doy = (153 * (m + np.where(m > 2, -3, 9)) + 2) // 5 + d - 1
+    doe = yoe * 365 + yoe // 4 - yoe // 100 + doy
+    return era * 146097 + doe - 719468
 
 
+def _iso_fields(values: Any) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
+    """The ISO 8601 fields of every cell as int64 arrays (0 where absent), which cells match,
+    which carry a zone."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+
+    parts = pc.extract_regex(pc.fill_null(values, ""), _ISO)
+    ok = parts.is_valid().to_numpy(zero_copy_only=False)
+    out = {}
+    for name in ("y", "mo", "d", "h", "mi", "s"):
+        text = pc.struct_field(parts, name)
+        text = pc.if_else(pc.equal(text, ""), "0", text)
+        out[name] = pc.cast(text, pa.int64()).fill_null(0).to_numpy()
+    frac = pc.utf8_rpad(pc.struct_field(parts, "f"), width=9, padding="0")
+    out["ns"] = pc.cast(frac, pa.int64()).fill_null(0).to_numpy()
+    zone = pc.struct_field(parts, "z").fill_null("")
+    sign = pc.if_else(pc.starts_with(zone, "-"), -1, 1).to_numpy(zero_copy_only=False)
+    digits = pc.replace_substring_regex(zone, r"[^0-9]", "")
+    hh = pc.utf8_slice_codeunits(digits, 0, 2)
+    mm = pc.utf8_slice_codeunits(digits, 2, 4)
+    to_int = (lambda a: pc.cast(pc.if_else(pc.equal(a, ""), "0", a), pa.int64())
+              .fill_null(0).to_numpy())
+    out["offset_min"] = sign * (to_int(hh) * 60 + to_int(mm))
+    aware = pc.not_equal(zone, "").to_numpy(zero_copy_only=False)
+    return out, ok, aware
 
 
-__all__ = ["CHANNELS", "FORMATS", "NULL_SPELLINGS", "REQUIRED_CHANNELS", "RigDataError", "Table",
-           "Timestamps", "column_numbers", "parse_timestamps", "read_table", "si_unit",
-           "write_rig_data"]
+def parse_timestamps(values: Any, table: Table, column: str, path: Path) -> Timestamps:
+    """ISO 8601 text (``2026-03-14T08:00:00.020``, ``2009-7-3 18:04:32``, a ``Z`` or
+    ``+01:00`` zone, a date alone) as :class:`Timestamps`, UTC when they carry a zone;
+    RigDataError naming the first cell that is none (or an impossible date), or where zoned
+    and zone-less timestamps mix."""
+    import pyarrow.compute as pc
+
+    missing = pc.is_in(pc.utf8_trim_whitespace(pc.fill_null(values, "")),
+                       value_set=_null_set()).to_numpy(zero_copy_only=False)
+    f, ok, aware = _iso_fields(values)
+    month_days = np.array([31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31])
+    valid = (ok & (f["mo"] >= 1) & (f["mo"] <= 12) & (f["d"] >= 1)
+             & (f["d"] <= month_days[np.clip(f["mo"], 1, 12) - 1]) & (f["h"] < 24)
+             & (f["mi"] < 60) & (f["s"] < 60))
+    days = _days_from_civil(f["y"], f["mo"], f["d"])
+    leap = (f["y"] % 4 == 0) & ((f["y"] % 100 != 0) | (f["y"] % 400 == 0))
+    valid &= ~((f["mo"] == 2) & (f["d"] == 29) & ~leap)
+    bad = np.flatnonzero(~valid & ~missing)
+    if bad.size:
+        i = int(bad[0])
+        raise RigDataError(f"{path}: time column '{column}' {table.where(i)}: "
+                           f"{values[i].as_py()!r} is neither a number nor an ISO 8601 timestamp")
+    kinds = aware[~missing]
+    if kinds.size and kinds.min() != kinds.max():
+        i = int(np.flatnonzero(~missing & (aware != kinds[0]))[0])
+        raise RigDataError(f"{path}: time column '{column}' {table.where(i)}: "
+                           f"{values[i].as_py()!r} mixes timestamps with and without a time zone")
+    seconds = days * 86400 + f["h"] * 3600 + f["mi"] * 60 + f["s"] - f["offset_min"] * 60
+    ns = np.where(missing, 0, seconds * 1_000_000_000 + f["ns"])
+    return Timestamps(ns.astype(np.int64), missing, "UTC" if kinds.size and kinds[0] else None)
+
+
+__all__ = ["CHANNELS", "FORMATS", "LENGTH_CHANNELS", "NULL_SPELLINGS", "REQUIRED_CHANNELS",
+           "RigDataError", "SAMPLE_BYTES", "SCALAR_PARAMETERS", "Table", "Timestamps",
+           "column_numbers", "first_text", "is_text", "mention", "parse_timestamps",
+           "read_table", "rename_parameters", "si_unit"]

@@ -13,6 +13,10 @@ from typing import Any
 #: Where a channel's unit came from: the ``units`` argument, the file (header, LAS curve,
 #: Parquet metadata), or neither (the channel's SI unit).
 UNIT_GIVEN, UNIT_FROM_FILE, UNIT_DEFAULT = "given", "file", "SI (default)"
+#: A unitless time read as epoch milliseconds for its size (:data:`harness.rig_data.EPOCH_MS_FROM`).
+UNIT_BY_MAGNITUDE = "magnitude (epoch ms)"
+#: More holes (or pieces) than this are summed up in the sentences, not listed one by one.
+LISTED = 10
 
 
 @dataclass(frozen=True)
@@ -52,9 +56,15 @@ class TimeAxis:
     unit, unit_source : str or None
         Numbers: the unit and where it came from (as :attr:`ChannelColumn.unit_source`).
     origin : str or None
-        Timestamps: the first valid timestamp, ISO 8601 (``Z`` when the file has a zone).
+        Timestamps: the first valid timestamp, ISO 8601 (``Z`` when the file has a zone);
+        numbers that are epoch time (seconds after 1970 of at least
+        :data:`harness.rig_data.EPOCH_S_FROM`): the first as a UTC timestamp.
     time_zone : str or None
         Timestamps: ``"UTC"`` when the file's timestamps carry a zone, else None.
+    resolution_s : float
+        How finely the file's times can tell instants apart [s]: the float spacing at its
+        largest number time (epoch seconds: about 2e-7 s), 1 ns for timestamps. Not reported;
+        the grid's rate is read to no more digits than it allows.
     """
 
     header: str
@@ -64,12 +74,16 @@ class TimeAxis:
     unit_source: str | None = None
     origin: str | None = None
     time_zone: str | None = None
+    resolution_s: float = 1e-9
 
     def to_dict(self) -> dict[str, Any]:
         if self.kind == "timestamps":
             return {"kind": self.kind, "origin": self.origin, "time_zone": self.time_zone}
-        return {"kind": self.kind, "origin_s": self.origin_s, "unit": self.unit,
-                "unit_source": self.unit_source}
+        d = {"kind": self.kind, "origin_s": self.origin_s, "unit": self.unit,
+             "unit_source": self.unit_source}
+        if self.origin is not None:
+            d["origin"] = self.origin
+        return d
 
 
 @dataclass(frozen=True)
@@ -81,6 +95,58 @@ class MissingValues:
 
     def to_dict(self) -> dict[str, Any]:
         return {"count": self.count, "first_at_s": self.first_at_s}
+
+
+@dataclass(frozen=True)
+class NullValues:
+    """Cells of one channel holding a null value (a LAS file's ``NULL``, the -999.25 and
+    -9999 of exports), read as missing: how many, the first [s], the values seen."""
+
+    count: int
+    first_at_s: float
+    values: tuple[float, ...]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"count": self.count, "first_at_s": self.first_at_s, "values": list(self.values)}
+
+    def sentence(self, channel: str) -> str:
+        said = " or ".join(f"{v:g}" for v in self.values)
+        return (f"{channel}: {self.count} null value(s) ({said}) read as missing, the first at "
+                f"{self.first_at_s:.3f} s")
+
+
+@dataclass(frozen=True)
+class FrozenRun:
+    """A channel that repeated one value while the others moved (a logger holding its last
+    reading): its samples after the first are read as missing.
+
+    Attributes
+    ----------
+    channel : str
+    start_s, end_s : float
+        First and last sample of the run [s after the file's first sample].
+    value : float
+        The repeated value (SI, ``unit``).
+    unit : str
+    samples : int
+        Samples read as missing (the run's less its first).
+    """
+
+    channel: str
+    start_s: float
+    end_s: float
+    value: float
+    unit: str
+    samples: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"channel": self.channel, "start_s": self.start_s, "end_s": self.end_s,
+                "value": self.value, "unit": self.unit, "samples": self.samples}
+
+    def sentence(self) -> str:
+        return (f"{self.channel} frozen at {self.value:.6g} {self.unit} from {self.start_s:.3f} "
+                f"to {self.end_s:.3f} s ({self.end_s - self.start_s:.3g} s) while the other "
+                f"channels moved: read as missing after its first sample")
 
 
 @dataclass(frozen=True)
@@ -192,6 +258,14 @@ class RigDataReport:
     sampling : Sampling
     max_bridge_s : float
         The longest hole bridged [s].
+    decimal_point : str or None
+        CSV: the decimal mark (``.`` or ``,``).
+    null_values : dict
+        Channel -> :class:`NullValues`, for channels with null-value cells.
+    frozen : list of FrozenRun
+        Runs of a repeated value read as missing.
+    max_frozen_s : float or None
+        The longest run of one value taken as data [s] (None: no check).
     holes : list of Hole
     segments : list of Segment
     """
@@ -205,8 +279,12 @@ class RigDataReport:
     max_bridge_s: float
     delimiter: str | None = None
     index_curve: str | None = None
+    decimal_point: str | None = None
     dropped_no_time: int = 0
     missing: dict[str, MissingValues] = field(default_factory=dict)
+    null_values: dict[str, NullValues] = field(default_factory=dict)
+    frozen: list[FrozenRun] = field(default_factory=list)
+    max_frozen_s: float | None = None
     holes: list[Hole] = field(default_factory=list)
     segments: list[Segment] = field(default_factory=list)
 
@@ -228,11 +306,17 @@ class RigDataReport:
             out.append(f"dropped {self.dropped_no_time} row(s) without a time")
         for ch, m in self.missing.items():
             out.append(f"{ch}: {m.count} NaN sample(s), the first at {m.first_at_s:.3f} s")
+        out += [n.sentence(ch) for ch, n in self.null_values.items()]
+        out += _listed([f.sentence() for f in self.frozen], "frozen runs")
         out.append(self.sampling.sentence())
-        out += [h.sentence() for h in self.holes]
+        out += (_hole_sentences(self.holes) if len(self.holes) > LISTED
+                else [h.sentence() for h in self.holes])
         if len(self.segments) > 1:
-            out.append(f"{len(self.segments)} continuous pieces: " + ", ".join(
-                f"{s.start_s:.2f}-{s.end_s:.2f} s" for s in self.segments))
+            shown = self.segments if len(self.segments) <= LISTED else sorted(
+                self.segments, key=lambda s: -s.samples)[:3]
+            out.append(f"{len(self.segments)} continuous pieces" + (
+                ": " if len(self.segments) <= LISTED else ", the longest ") + ", ".join(
+                f"{s.start_s:.2f}-{s.end_s:.2f} s" for s in shown))
         if "tau_surface" not in self.channels:
             out.append("no tau_surface column (no torque sub)")
         return out
@@ -242,6 +326,7 @@ class RigDataReport:
         d: dict[str, Any] = {"file": self.file, "format": self.format}
         if self.format == "csv":
             d["delimiter"] = self.delimiter
+            d["decimal_point"] = self.decimal_point
         elif self.format == "las":
             d["index_curve"] = self.index_curve
         d.update(rows=self.rows, columns=self.columns, units=self.units,
@@ -250,11 +335,34 @@ class RigDataReport:
         if self.dropped_no_time:
             d["dropped_rows"] = {"no_time": self.dropped_no_time}
         d.update(nan={c: m.to_dict() for c, m in self.missing.items()},
+                 null_values={c: n.to_dict() for c, n in self.null_values.items()},
+                 frozen=[f.to_dict() for f in self.frozen], max_frozen_s=self.max_frozen_s,
                  sampling=self.sampling.to_dict(), max_bridge_s=self.max_bridge_s,
                  holes=[h.to_dict() for h in self.holes],
                  segments=[s.to_dict() for s in self.segments], actions=self.sentences())
         return d
 
 
-__all__ = ["ChannelColumn", "HOLE_ACTIONS", "Hole", "MissingValues", "RigDataReport", "Sampling",
-           "Segment", "TimeAxis", "UNIT_DEFAULT", "UNIT_FROM_FILE", "UNIT_GIVEN"]
+def _listed(sentences: list[str], what: str) -> list[str]:
+    """The sentences, or the first LISTED of them and how many more."""
+    if len(sentences) <= LISTED:
+        return sentences
+    return sentences[:LISTED] + [f"... and {len(sentences) - LISTED} more {what}"]
+
+
+def _hole_sentences(holes: list[Hole]) -> list[str]:
+    """Many holes summed up per action: how many, their missing time, the longest."""
+    out = []
+    for action, said in HOLE_ACTIONS.items():
+        these = [h for h in holes if h.action == action]
+        if these:
+            top = max(these, key=lambda h: h.missing_s)
+            out.append(f"{len(these)} holes, {sum(h.missing_s for h in these):.3g} s in all "
+                       f"(the longest: {top.cause} of {top.missing_s:.3g} s at "
+                       f"{top.start_s:.3f} s): {said}")
+    return out
+
+
+__all__ = ["ChannelColumn", "FrozenRun", "HOLE_ACTIONS", "Hole", "LISTED", "MissingValues",
+           "NullValues", "RigDataReport", "Sampling", "Segment", "TimeAxis", "UNIT_BY_MAGNITUDE",
+           "UNIT_DEFAULT", "UNIT_FROM_FILE", "UNIT_GIVEN"]

@@ -411,7 +411,7 @@ _RIG_FLAGS = {"columns": "--column", "units": "--unit", "sample_rate": "--sample
 
 def _rig_flag(name: str, key: str | None, value: str | None) -> str:
     """A reader's parameter as its flag: ``units["tau_m"] = "x"`` -> ``--unit tau_m=x``."""
-    flag = _RIG_FLAGS[name]
+    flag = _RIG_FLAGS.get(name, name)  # a parameter without a flag keeps its name
     if key is not None:
         return f"{flag} {key}={'...' if value is None else value}"
     return flag if value is None else f"{flag} {value}"
