@@ -2,7 +2,8 @@
 unit, and the time axis.
 
 - A channel's column is the header named like the channel (or ``columns[channel]``), a
-  header ``NAME [UNIT]`` / ``NAME (UNIT)``, or (LAS) the name in another case.
+  header ``NAME [UNIT]`` / ``NAME (UNIT)``, or (LAS) the name in another case; a header on
+  more than one column is refused (its data would be ambiguous).
 - Units: ``units[channel]``, else the file's, else SI.
 - Time: numbers in a unit, or ISO 8601 timestamps. A number time without a unit is seconds,
   unless its first value is :data:`EPOCH_MS_FROM` or more: that is epoch milliseconds (as
@@ -72,7 +73,7 @@ def _find_column(table: Table, channel: str, header: str, path: Path,
 
 def select_columns(table: Table, columns: Mapping[str, str], path: Path) -> dict[str, Column]:
     """Channel -> its column, for the channels the file has; RigDataError for a required or
-    asked-for channel that it has not."""
+    asked-for channel that it has not, and for a channel whose header is on several columns."""
     found = {}
     for ch in CHANNELS:
         try:
@@ -80,6 +81,11 @@ def select_columns(table: Table, columns: Mapping[str, str], path: Path) -> dict
         except RigDataError:
             if ch in REQUIRED_CHANNELS or ch in columns:
                 raise
+            continue
+        n = table.duplicated.get(found[ch].header, 1)
+        if n > 1:  # a reader would take one of them silently, or (before) interleave them
+            raise RigDataError(f"{path}: {n} columns are headed '{found[ch].header}' (channel "
+                               f"{ch}): which one is meant? rename the others")
     return found
 
 
@@ -169,7 +175,7 @@ def time_axis(table: Table, column: Column, given: str | None,
     t = (raw - raw0) * factor
     t0 = raw0 * factor
     origin = None
-    if t0 >= EPOCH_S_FROM:
+    if t0 >= EPOCH_S_FROM and used in ("s", "ms"):
         ns = int(round(t0 * 1e9))
         origin = np.datetime_as_string(np.datetime64(ns, "ns"), unit="ms") + "Z"
     resolution = float(np.spacing(np.nanmax(np.abs(raw)))) * factor

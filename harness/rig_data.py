@@ -23,8 +23,10 @@ What is done, in order (all of it reported):
 
 1. Null values (a LAS file's NULL, the -999.25 and -9999 of exports) and empty cells are
    missing. Rows without a time are dropped; time must then increase strictly (else an error
-   naming the row); a channel with no finite value, a missing column, a header on several
-   columns, an unknown unit or one of another dimension is an error.
+   naming the row); a channel with no finite value or only one value, a missing column, a
+   header on several columns, an unknown unit or one of another dimension is an error, and so
+   are a sampling rate outside the rates of rig logs and a grid too big for the machine
+   (:mod:`harness.rig_checks`; the list of checks: docs/input-checks.md).
 2. Frozen channels: a run of one value longer than ``max_frozen`` seconds while the other
    channels move is missing after its first sample (:mod:`harness.rig_checks`).
 3. Sampling: the mean of the steps that are no holes (at most 1.5 median steps) is the data's
@@ -60,7 +62,8 @@ from typing import Any, Mapping
 import numpy as np
 
 from .record import Record
-from .rig_checks import FROZEN, MAX_FROZEN, NAN, NULL, frozen_runs
+from .rig_checks import (FROZEN, MAX_FROZEN, NAN, NULL, check_data_rate, check_grid,
+                         check_moving, check_sample_rate, frozen_runs)
 from .rig_columns import SiData, select_columns, to_si
 from .rig_files import (CHANNELS, REQUIRED_CHANNELS, RigDataError, Table, mention, read_table,
                         rename_parameters, si_unit)
@@ -84,6 +87,8 @@ def _check_arguments(columns: Mapping[str, str], units: Mapping[str, str],
     if sample_rate is not None and not (math.isfinite(sample_rate) and sample_rate > 0):
         raise RigDataError(f"{mention('sample_rate', value=sample_rate)}: must be a positive "
                            f"number of Hz")
+    if sample_rate is not None:
+        check_sample_rate(sample_rate)
     if not (math.isfinite(max_bridge) and max_bridge >= 0):
         raise RigDataError(f"{mention('max_bridge', value=max_bridge)}: must be >= 0 s")
     if max_frozen is not None and not (math.isfinite(max_frozen) and max_frozen > 0):
@@ -96,7 +101,8 @@ def _check_arguments(columns: Mapping[str, str], units: Mapping[str, str],
 class _Rows:
     """The rows with a time: times [s] strictly increasing, the channels at them (NaN where
     missing), why samples are missing (harness.rig_checks codes), how many rows had no time,
-    the channels' NaN and null-value samples, the frozen runs."""
+    the channels' NaN and null-value samples, the frozen runs; ``row`` maps them to the
+    table's rows (None: one to one)."""
 
     time: np.ndarray
     values: dict[str, np.ndarray]
@@ -105,6 +111,11 @@ class _Rows:
     missing: dict[str, MissingValues]
     nulls: dict[str, NullValues]
     frozen: list[FrozenRun]
+    row: np.ndarray | None = None
+
+    def where(self, table: Table) -> Any:
+        """Row ``i`` of these as the file numbers it (``line 12``)."""
+        return lambda i: table.where(i if self.row is None else int(self.row[i]))
 
 
 def _timed_rows(si: SiData, table: Table, path: Path) -> _Rows:
@@ -136,7 +147,8 @@ def _timed_rows(si: SiData, table: Table, path: Path) -> _Rows:
             missing[ch] = MissingValues(int(nan.sum()), float(t[nan][0]))
         if null.any():
             nulls[ch] = NullValues(int(null.sum()), float(t[null][0]), si.null_values[ch])
-    return _Rows(t, values, reasons, int((~has_time).sum()), missing, nulls, [])
+    return _Rows(t, values, reasons, int((~has_time).sum()), missing, nulls, [],
+                 None if idx.size == si.time.size else idx)
 
 
 def _unfreeze(rows: _Rows, max_frozen: float | None) -> None:
@@ -239,14 +251,19 @@ def read_rig_segments(path: str | os.PathLike, well: WellFile | str | os.PathLik
     si = to_si(table, select_columns(table, columns, p), units, p)
     table.release()
     rows = _timed_rows(si, table, p)
+    check_moving(rows.values, si.channels, p)
     _unfreeze(rows, max_frozen)
+    rate = check_data_rate(rows.time, si.axis, p)
+    check_grid(rows.time, sample_rate or rate, len(rows.values), p, rows.where(table),
+               sample_rate)
     grid = to_grid(rows.time, rows.values, sample_rate, si.axis.resolution_s)
     pieces = split_at_holes(grid, rows.time, rows.values, max_bridge, rows.reasons)
     report = RigDataReport(
         file=str(p), format=table.format, rows=table.rows, time=si.axis, channels=si.channels,
         sampling=grid.sampling, max_bridge_s=max_bridge,
         delimiter=table.notes.get("delimiter"), index_curve=table.notes.get("index_curve"),
-        decimal_point=table.notes.get("decimal_point"), dropped_no_time=rows.dropped_no_time,
+        decimal_point=table.notes.get("decimal_point"),
+        compression=table.notes.get("compression"), dropped_no_time=rows.dropped_no_time,
         missing=rows.missing, null_values=rows.nulls, frozen=rows.frozen,
         max_frozen_s=max_frozen, holes=pieces.holes,
         segments=[Segment(k, float(grid.time[a]), float(grid.time[b - 1]), b - a)

@@ -4,16 +4,13 @@ The reader (:mod:`harness.rig_data`) takes a :class:`Table` from here: its colum
 (float64 arrays, :class:`Timestamps`, or arrow string arrays for text that is neither), the
 units the file declares, how to name a row in messages, and notes for the report.
 
-CSV goes through pyarrow's columnar reader (``pyarrow.csv``, multithreaded): the delimiter and
-the decimal mark are found from the first 64 KiB, ``#`` comment lines and blank lines above the
-header are skipped, ISO 8601 timestamps are read by arrow or, when arrow cannot (no zero
-padding, ``2009-7-3 18:04:32``), by :func:`parse_timestamps`.
+CSV goes through pyarrow's columnar reader (:mod:`harness.rig_csv`); ISO 8601 timestamps are
+read by arrow or, when arrow cannot (no zero padding, ``2009-7-3 18:04:32``), by
+:func:`parse_timestamps`.
 """
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import re
 from dataclasses import dataclass, field
@@ -145,7 +142,7 @@ class Table:
 
 
 # ---------------------------------------------------------------------------------- arrow
-def _arrow_columns(table: Any) -> tuple[dict[str, Any], dict[str, int]]:
+def arrow_columns(table: Any) -> tuple[dict[str, Any], dict[str, int]]:
     """An arrow table's columns as :class:`Table` columns, and the duplicated headers."""
     import pyarrow as pa
     import pyarrow.compute as pc
@@ -167,134 +164,6 @@ def _arrow_columns(table: Any) -> tuple[dict[str, Any], dict[str, int]]:
         else:  # dates, times of day, booleans: as the text they were
             columns[name] = pc.cast(col, pa.string())
     return columns, {h: n for h, n in counts.items() if n > 1}
-
-
-# ---------------------------------------------------------------------------------- CSV
-_CANDIDATE_DELIMITERS = (",", ";", "\t", "|")
-
-
-def _fields(line: str, delimiter: str) -> int:
-    if delimiter == " ":
-        return len(line.split())
-    return len(next(csv.reader([line], delimiter=delimiter)))
-
-
-def _delimiter(header: str, sample: list[str]) -> str:
-    """The delimiter that gives the header more than one field and every sample line as many
-    (the most fields wins); whitespace when only that works; else a comma."""
-    best, best_n = None, 1
-    for d in _CANDIDATE_DELIMITERS:
-        n = _fields(header, d)
-        if n > best_n and all(_fields(line, d) == n for line in sample):
-            best, best_n = d, n
-    if best is not None:
-        return best
-    n = _fields(header, " ")
-    if n > 1 and all(_fields(line, " ") == n for line in sample):
-        return " "
-    return ","
-
-
-_DECIMAL_COMMA_CELL = r"^\s*[-+]?\d+,\d+(?:[eE][-+]?\d+)?\s*$"
-_DECIMAL_POINT_CELL = r"^\s*[-+]?(?:\d+\.\d*|\.\d+)(?:[eE][-+]?\d+)?\s*$"
-
-
-def _decimal_point(delimiter: str, sample: list[str]) -> str:
-    """``,`` when the cells of a file not delimited by commas write numbers as ``1,5`` and
-    none as ``1.5``; else ``.``."""
-    if delimiter == ",":
-        return "."
-    cells = [c for line in sample for c in (line.split() if delimiter == " "
-                                            else next(csv.reader([line], delimiter=delimiter)))]
-    comma = any(re.match(_DECIMAL_COMMA_CELL, c) for c in cells)
-    point = any(re.match(_DECIMAL_POINT_CELL, c) for c in cells)
-    return "," if comma and not point else "."
-
-
-@dataclass
-class _CsvLayout:
-    """Where a CSV's data start (byte offset, line number), its header and dialect."""
-
-    offset: int
-    first_line: int
-    header: list[str]
-    delimiter: str
-    decimal_point: str
-
-
-def _csv_layout(head: bytes, path: Path, whole: bool) -> _CsvLayout:
-    """The layout from the file's first bytes (``whole``: they are the whole file)."""
-    lines = head.splitlines(keepends=True)
-    if not whole and lines:
-        lines = lines[:-1]  # the last may be cut off
-    texts = [ln.decode("utf-8", errors="replace") for ln in lines]
-    if texts and texts[0].startswith("\ufeff"):
-        texts[0] = texts[0][1:]  # a UTF-8 byte-order mark
-    skip = 0
-    while skip < len(texts) and (not texts[skip].strip() or texts[skip].lstrip().startswith("#")):
-        skip += 1
-    if skip == len(texts):
-        raise RigDataError(f"{path}: no header row (the file is empty or all comments)")
-    header_line = texts[skip].rstrip("\r\n")
-    sample = [t.rstrip("\r\n") for t in texts[skip + 1:skip + 21] if t.strip()]
-    delimiter = _delimiter(header_line, sample)
-    header = (header_line.split() if delimiter == " "
-              else [h.strip() for h in next(csv.reader([header_line], delimiter=delimiter))])
-    return _CsvLayout(sum(len(ln) for ln in lines[:skip + 1]), skip + 2, header, delimiter,
-                      _decimal_point(delimiter, sample))
-
-
-def _first_bad_row(path: Path, lay: _CsvLayout) -> tuple[int, int]:
-    """(line number, fields) of the first data row whose fields do not match the header."""
-    with open(path, "rb") as f:
-        f.seek(lay.offset)
-        for k, raw in enumerate(f):
-            line = raw.decode("utf-8", errors="replace").rstrip("\r\n")
-            if line.strip() and _fields(line, lay.delimiter) != len(lay.header):
-                return lay.first_line + k, _fields(line, lay.delimiter)
-    return lay.first_line, len(lay.header)  # arrow saw one; unreachable in practice
-
-
-def _read_csv(path: Path) -> Table:
-    import pyarrow as pa
-    import pyarrow.csv as pacsv
-
-    with open(path, "rb") as f:
-        head = f.read(SAMPLE_BYTES + 1)
-    lay = _csv_layout(head[:SAMPLE_BYTES], path, whole=len(head) <= SAMPLE_BYTES)
-    if lay.delimiter == " ":  # runs of blanks: arrow takes one character
-        with open(path, "rb") as f:
-            f.seek(lay.offset)
-            text = "\n".join(",".join(ln.split()) for ln in io.TextIOWrapper(f, "utf-8"))
-        source: Any = io.BytesIO(text.encode())
-    else:
-        source = pa.input_stream(str(path))
-        source.read(lay.offset)
-    bad: list[Any] = []
-
-    def invalid(row: Any) -> str:
-        bad.append(row)
-        return "skip"
-
-    try:
-        table = pacsv.read_csv(
-            source, read_options=pacsv.ReadOptions(column_names=lay.header),
-            parse_options=pacsv.ParseOptions(
-                delimiter="," if lay.delimiter == " " else lay.delimiter,
-                invalid_row_handler=invalid),
-            convert_options=pacsv.ConvertOptions(
-                null_values=sorted(NULL_SPELLINGS), strings_can_be_null=True,
-                quoted_strings_can_be_null=True, decimal_point=lay.decimal_point))
-    except (pa.ArrowInvalid, pa.ArrowNotImplementedError) as exc:
-        raise RigDataError(f"{path}: not a readable CSV file ({' '.join(str(exc).split())})"
-                           ) from None
-    if bad:
-        line, n = _first_bad_row(path, lay)
-        raise RigDataError(f"{path}: line {line} has {n} fields, the header {len(lay.header)} "
-                           f"(delimiter {lay.delimiter!r})")
-    columns, duplicated = _arrow_columns(table)
-    return Table(columns, {}, "csv", "line", lay.first_line, table.num_rows, duplicated,
-                 notes={"delimiter": lay.delimiter, "decimal_point": lay.decimal_point})
 
 
 # ---------------------------------------------------------------------------------- LAS, Parquet
@@ -329,22 +198,35 @@ def _read_parquet(path: Path) -> Table:
         table = pq.read_table(str(path))
     except Exception as exc:  # pyarrow.ArrowInvalid and friends
         raise RigDataError(f"{path}: not a readable Parquet file ({exc})") from None
-    columns, duplicated = _arrow_columns(table)
+    columns, duplicated = arrow_columns(table)
     units = {f.name: f.metadata[b"unit"].decode() for f in table.schema
              if f.metadata and b"unit" in f.metadata}
     return Table(columns, units, "parquet", "row", 1, table.num_rows, duplicated)
 
 
+def file_format(path: Path) -> tuple[str | None, bool]:
+    """(the format its name says, whether the name says gzip): ``.csv.gz`` is a gzipped CSV."""
+    suffixes = [x.lower() for x in path.suffixes]
+    if len(suffixes) > 1 and suffixes[-1] == ".gz" and FORMATS.get(suffixes[-2]) == "csv":
+        return "csv", True
+    return FORMATS.get(path.suffix.lower()), False
+
+
 def read_table(path: Path) -> Table:
     """The file's columns (its suffix says the format); RigDataError for an unknown suffix,
     a missing or unreadable file."""
-    fmt = FORMATS.get(path.suffix.lower())
+    fmt, _ = file_format(path)
     if fmt is None:
         raise RigDataError(f"{path}: unknown file type '{path.suffix}'; give a CSV (.csv, .txt, "
-                           f".tsv), LAS (.las) or Parquet (.parquet) file")
+                           f".tsv, or one of those gzipped: .csv.gz), LAS (.las) or Parquet "
+                           f"(.parquet) file")
     if not path.is_file():
         raise RigDataError(f"{path}: no such file")
-    return {"csv": _read_csv, "las": _read_las, "parquet": _read_parquet}[fmt](path)
+    if fmt == "csv":
+        from .rig_csv import read_csv  # it builds on this module
+
+        return read_csv(path)
+    return {"las": _read_las, "parquet": _read_parquet}[fmt](path)
 
 
 # ---------------------------------------------------------------------------------- cells
@@ -482,5 +364,5 @@ def parse_timestamps(values: Any, table: Table, column: str, path: Path) -> Time
 
 __all__ = ["CHANNELS", "FORMATS", "LENGTH_CHANNELS", "NULL_SPELLINGS", "REQUIRED_CHANNELS",
            "RigDataError", "SAMPLE_BYTES", "SCALAR_PARAMETERS", "Table", "Timestamps",
-           "column_numbers", "first_text", "is_text", "mention", "parse_timestamps",
-           "read_table", "rename_parameters", "si_unit"]
+           "arrow_columns", "column_numbers", "file_format", "first_text", "is_text", "mention",
+           "parse_timestamps", "read_table", "rename_parameters", "si_unit"]

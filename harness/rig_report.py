@@ -260,6 +260,8 @@ class RigDataReport:
         The longest hole bridged [s].
     decimal_point : str or None
         CSV: the decimal mark (``.`` or ``,``).
+    compression : str or None
+        CSV: ``gzip`` when the file was gzip-compressed.
     null_values : dict
         Channel -> :class:`NullValues`, for channels with null-value cells.
     frozen : list of FrozenRun
@@ -280,6 +282,7 @@ class RigDataReport:
     delimiter: str | None = None
     index_curve: str | None = None
     decimal_point: str | None = None
+    compression: str | None = None
     dropped_no_time: int = 0
     missing: dict[str, MissingValues] = field(default_factory=dict)
     null_values: dict[str, NullValues] = field(default_factory=dict)
@@ -302,6 +305,10 @@ class RigDataReport:
     def sentences(self) -> list[str]:
         """What was done, in order, one short sentence each (the text under an estimate)."""
         out = []
+        if self.compression:
+            out.append(f"read through {self.compression}")
+        if self.decimal_point == ",":
+            out.append("decimal commas (1,5 is 1.5)")
         if self.dropped_no_time:
             out.append(f"dropped {self.dropped_no_time} row(s) without a time")
         for ch, m in self.missing.items():
@@ -327,6 +334,7 @@ class RigDataReport:
         if self.format == "csv":
             d["delimiter"] = self.delimiter
             d["decimal_point"] = self.decimal_point
+            d["compression"] = self.compression
         elif self.format == "las":
             d["index_curve"] = self.index_curve
         d.update(rows=self.rows, columns=self.columns, units=self.units,

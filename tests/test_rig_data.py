@@ -221,7 +221,7 @@ def test_unknown_file_type_and_missing_file(tmp_path, well):
 
 
 def test_time_in_ms_from_an_offset(tmp_path, well):
-    rows = "".join(f"{1_000_000 + 20 * k},{6.0},{1e4}\n" for k in range(100))
+    rows = "".join(f"{1_000_000 + 20 * k},{6.0 + 0.01 * k},{1e4 + k}\n" for k in range(100))
     r = read_rig_segments(_csv(tmp_path, "time [ms],omega_td,tau_m\n" + rows), well)
     assert r.report.time.origin_s == 1000.0 and r.report.time.unit == "ms"
     assert r.segments[0].sample_rate == 50.0 and r.segments[0].duration == pytest.approx(1.98)
@@ -262,7 +262,8 @@ def test_cli_prints_one_line_for_bad_data_and_for_a_5_s_file(tmp_path, rec):
 
 def test_other_delimiters_are_sniffed(tmp_path, well):
     for delim in (";", "\t", "|"):
-        rows = "".join(f"{0.02 * k:.2f}{delim}6.0{delim}{1e4 + k}\n" for k in range(100))
+        rows = "".join(f"{0.02 * k:.2f}{delim}{6.0 + 0.01 * k}{delim}{1e4 + k}\n"
+                       for k in range(100))
         r = read_rig_segments(_csv(tmp_path, f"time{delim}omega_td{delim}tau_m\n" + rows), well)
         assert r.report.delimiter == delim and r.segments[0].tau_m[3] == 10003.0
 
