@@ -122,5 +122,30 @@ def estimate_text(est: FrictionEstimate) -> list[str]:
     return lines
 
 
+#: The rig reader's parameters (harness.rig_data.read_rig_segments) as the commands' flags.
+RIG_FLAGS = {"columns": "--column", "units": "--unit", "sample_rate": "--sample-rate",
+             "max_bridge": "--max-bridge", "max_frozen": "--max-frozen"}
+
+
+def rig_flag(name: str, key: str | None, value: str | None) -> str:
+    """A reader's parameter as its flag: ``units["tau_m"] = "x"`` -> ``--unit tau_m=x``."""
+    flag = RIG_FLAGS.get(name, name)  # a parameter without a flag keeps its name
+    if key is not None:
+        return f"{flag} {key}={'...' if value is None else value}"
+    return flag if value is None else f"{flag} {value}"
+
+
+def read_rig(path: Path, well: Any, columns: dict[str, str], units: dict[str, str],
+             **kwargs: Any) -> Any:
+    """:func:`harness.rig_data.read_rig_segments`, its errors naming this command's flags."""
+    from harness.rig_data import RigDataError, read_rig_segments, rename_parameters
+
+    try:
+        return read_rig_segments(path, well, columns, units, **kwargs)
+    except RigDataError as exc:  # the reader names its parameters; say the flags
+        raise RigDataError(rename_parameters(str(exc), rig_flag)) from None
+
+
 __all__ = ["Command", "estimate_text", "fmu_arg", "model_description", "network_arg",
-           "network_label", "read_record", "start_values_of", "subcommand"]
+           "network_label", "read_record", "read_rig", "rig_flag", "start_values_of",
+           "subcommand"]

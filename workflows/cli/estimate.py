@@ -15,7 +15,7 @@ from harness.rig_data import MAX_BRIDGE
 
 from .args import (CliError, existing_file, finite_float, parse_assignments, positive_float,
                    refuse_unless)
-from .common import estimate_text, network_arg, network_label, read_record
+from .common import estimate_text, network_arg, network_label, read_record, read_rig
 
 SUMMARY = "estimate the friction factors of rig data or a saved record with one method"
 DESCRIPTION = (
@@ -141,7 +141,6 @@ def _rig_data(args: argparse.Namespace, network: Path | None) -> int:
     """``estimate DATA --well WELL.toml``: rig data (CSV, LAS, Parquet) through one estimator,
     on the pieces of the data it can use (:mod:`workflows.field`)."""
     from estimators import EstimationError
-    from harness.rig_data import read_rig_segments
     from harness.well_file import read_well_file
 
     from ..field import estimate_document, estimate_rig_data
@@ -151,8 +150,8 @@ def _rig_data(args: argparse.Namespace, network: Path | None) -> int:
     wf = read_well_file(args.well)
     columns = parse_assignments(args.column, "--column", "omega_td=TD_RPM", "CHANNEL")
     units = parse_assignments(args.unit, "--unit", "omega_td=rpm", "CHANNEL")
-    rig = read_rig_segments(args.record, wf, columns, units, sample_rate=args.sample_rate,
-                            max_bridge=MAX_BRIDGE if args.max_bridge is None else args.max_bridge)
+    rig = read_rig(args.record, wf, columns, units, sample_rate=args.sample_rate,
+                   max_bridge=MAX_BRIDGE if args.max_bridge is None else args.max_bridge)
     rig = replace(rig, segments=[_corrected(r, args) for r in rig.segments])
     try:
         fe = estimate_rig_data(rig, args.method, ml_model=network)
@@ -163,11 +162,12 @@ def _rig_data(args: argparse.Namespace, network: Path | None) -> int:
                f"{wf.name}, {args.record.name}")
     if args.json:
         print(json.dumps(estimate_document(est, network=network, fit=fit, well=wf.describe(),
-                                           data=rig.report, **fe.as_dict()), default=float))
+                                           data=rig.report.to_dict(), **fe.as_dict()),
+                         default=float))
         return 0
     rep = rig.report
-    print(f"data: {args.record} ({rep['format']}, {rep['rows']} rows; " + ", ".join(
-        f"{ch} <- '{col}' [{rep['units'].get(ch)}]" for ch, col in rep["columns"].items()) + ")")
+    print(f"data: {args.record} ({rep.format}, {rep.rows} rows; " + ", ".join(
+        f"{ch} <- '{col}' [{rep.units.get(ch)}]" for ch, col in rep.columns.items()) + ")")
     for line in rig.summary():
         print(f"  {line}")
     if network is not None:

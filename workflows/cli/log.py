@@ -93,8 +93,16 @@ def run(args: argparse.Namespace) -> int:
     wf = read_well_file(args.well)
     cfg = LogConfig(off_bottom=args.off_bottom, bit_depth=args.bit_depth,
                     max_bridge=args.max_bridge)
-    log = run_log(args.data, wf, columns, units, cfg, compute=compute,
-                  progress=_progress(not args.no_progress))
+    from harness.rig_data import RigDataError, rename_parameters
+
+    from .common import rig_flag
+
+    try:
+        log = run_log(args.data, wf, columns, units, cfg, compute=compute,
+                      progress=_progress(not args.no_progress))
+    except RigDataError as exc:  # the reader names its parameters; say the flags
+        raise RigDataError(rename_parameters(str(exc).replace("bit_depth for a log", "--bit-depth "
+                                                              "for a log"), rig_flag)) from None
     rep = log.rig.report
     print(f"data: {args.data} ({rep.format}, {rep.rows} rows, "
           f"{sum(r.time.size for r in log.rig.segments)} samples in {len(log.rig.segments)} "
