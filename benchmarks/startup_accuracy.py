@@ -13,7 +13,8 @@ metadata at its depth.
 
 ``--calibrate`` runs the calibration set (other log seeds) and writes
 estimators/calibration/startup.json (split conformal quantiles of (true - estimate)/scale,
-the scale being each window's own half-width); the test set never enters it.
+the scale being :func:`estimators.startup.estimator.error_scale`); the test set never
+enters it.
 """
 
 from __future__ import annotations
@@ -82,6 +83,7 @@ def window_job(well: str, seed: int, snr: float, rate: float, k: int) -> dict[st
     d = est.diagnostics
     return {**row, "est_s": est.mu_s, "est_k": est.mu_k, "iv_s": est.intervals.get("mu_s"),
             "iv_k": est.intervals.get("mu_k"), "scale": d.get("interval_scale"),
+            "half_width": d.get("half_width"),
             "raw": {"mu_s": d.get("mu_s_unidentified"), "mu_k": d.get("mu_k_unidentified")},
             "drive": d.get("drive"), "reason": est.reasons.get("mu_k"),
             "seconds": time.perf_counter() - t0, "evaluations": d.get("evaluations")}
@@ -145,21 +147,33 @@ def table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def calibration_scores(rows: list[dict[str, Any]]) -> dict[str, list[float]]:
+    """(true - estimate)/scale per calibration entry (the parameter, and its low-rate entry)."""
+    from estimators.startup.estimator import calibrated_name, error_scale
+
+    scores: dict[str, list[float]] = {}
+    for r in rows:
+        if r.get("est_k") is None:
+            continue
+        half = r.get("half_width") or r["scale"]  # rows of runs before the scale had a floor
+        for p, key in (("mu_s", "est_s"), ("mu_k", "est_k")):
+            scores.setdefault(calibrated_name(p, r["rate"]), []).append(
+                (r[p] - r[key]) / error_scale(p, r[key], half[p]))
+    return scores
+
+
 def calibrate(rows: list[dict[str, Any]], command: str) -> Path:
     from estimators.calibration import IntervalCalibration
     from estimators.startup.estimator import calibration_path
 
-    scores: dict[str, list[float]] = {"mu_s": [], "mu_k": []}
-    for r in rows:
-        if r.get("est_k") is None:
-            continue
-        for p, key in (("mu_s", "est_s"), ("mu_k", "est_k")):
-            scores[p].append((r[p] - r[key]) / r["scale"][p])
+    scores = calibration_scores(rows)
     prov = {"set": "calibration", "wells": list(WELLS), "log_seeds": list(CALIBRATION_SEEDS),
             "stands": STANDS, "snr_db": list(SNRS), "rates_hz": list(RATES),
-            "windows": len(scores["mu_k"]), "command": command,
+            "windows": {k: len(v) for k, v in scores.items()}, "command": command,
             "plan": "harness.log_simulation.benchmark_plan"}
-    cal = IntervalCalibration.fit("startup", scores, {p: "the fit's own half-width" for p in scores},
+    cal = IntervalCalibration.fit("startup", scores, {p: "estimators.startup.estimator.error_scale: mu_k 1% of the estimate; "
+                                      "mu_s the likelihood set's half-width (+) 3%"
+                                  for p in scores},
                                   provenance=prov)
     return cal.save(calibration_path())
 
@@ -170,11 +184,14 @@ def main() -> int:
                    help="run the calibration set and write estimators/calibration/startup.json")
     p.add_argument("--workers", type=int, default=None, help="dask workers (0: serial)")
     p.add_argument("--json", default=None, help="also write every window's row here")
+    p.add_argument("--from-json", default=None,
+                   help="with --calibrate: fit from the rows of an earlier --calibrate --json run "
+                        "(their estimates do not depend on the calibration) instead of running")
     args = p.parse_args()
     t0 = time.perf_counter()
     compute = ComputeOptions(workers=args.workers)
     seeds = CALIBRATION_SEEDS if args.calibrate else TEST_SEEDS
-    rows = run(seeds, compute)
+    rows = json.loads(Path(args.from_json).read_text()) if args.from_json else run(seeds, compute)
     if args.json:
         Path(args.json).write_text(json.dumps(rows, default=float, indent=0))
     if args.calibrate:

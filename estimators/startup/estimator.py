@@ -49,6 +49,10 @@ RESIDUAL_LIMIT = 2.5
 MISFIT_LIMIT = 0.2
 #: The shipped interval calibration (estimators/calibration/startup.json).
 CALIBRATION = "startup"
+#: Below this sample rate [Hz] the intervals have calibration entries of their own
+#: (``mu_s@low_rate``, ``mu_k@low_rate``).
+LOW_RATE = 4.0
+LOW_RATE_SUFFIX = "@low_rate"
 REQUIREMENTS = Requirements("the start-up estimator", ("tau_m", "omega_td"),
                             ("omega_c", "k_t", "J_TD"), min_duration=MIN_DURATION)
 
@@ -87,11 +91,40 @@ def _check_start(record: Record) -> None:
             "estimator replays a start from rest)")
 
 
-def interval_scales(fit: WindowFit) -> dict[str, float]:
-    """The record's own scale of each estimate's error: the fit's half-width, the larger side
-    (the calibration's quantiles multiply it)."""
-    return {name: max(hi - v, v - lo, 1e-6) for name, v, (lo, hi) in (
+def half_widths(fit: WindowFit) -> dict[str, float]:
+    """The fit's own 90% half-widths, the larger side [-]."""
+    return {name: max(hi - v, v - lo, 0.0) for name, v, (lo, hi) in (
         ("mu_s", fit.mu_s, fit.mu_s_interval), ("mu_k", fit.mu_k, fit.mu_k_interval))}
+
+
+def error_scale(name: str, value: float, half_width: float) -> float:
+    """The scale of an estimate's error that the calibration multiplies [-].
+
+    mu_k: 1% of the estimate. The fit's own half-width (the tail mean's standard error over
+    the replay's slope) does not predict the error: a steady tail has almost no spread, yet
+    the replay's chaos and the speed's smoothing leave their 0.2-2%; a relative width,
+    calibrated, is 1.9 times the RMSE on the calibration set against 12-38 times for the
+    half-width. mu_s: the likelihood set's half-width with 3% of the estimate in quadrature
+    (the head's cost is piecewise constant: a narrow set may sit on a plateau beside the
+    truth), 1.7-2.3 times the RMSE.
+    """
+    if name == "mu_k":
+        return 0.01 * abs(value)
+    return math.hypot(half_width, 0.03 * value)
+
+
+def interval_scales(fit: WindowFit) -> dict[str, float]:
+    """:func:`error_scale` of each estimate of the fit."""
+    half = half_widths(fit)
+    return {name: error_scale(name, v, half[name])
+            for name, v in (("mu_s", fit.mu_s), ("mu_k", fit.mu_k))}
+
+
+def calibrated_name(name: str, fs: float) -> str:
+    """The calibration's entry for ``name`` at sample rate ``fs`` [Hz]: the intervals are
+    calibrated apart below :data:`LOW_RATE` (a 1 Hz log samples a stick-slip cycle a few
+    times: the head's fit is looser than its likelihood set says)."""
+    return name if fs >= LOW_RATE else f"{name}{LOW_RATE_SUFFIX}"
 
 
 def calibration_scale(diagnostics: dict[str, Any], name: str) -> float:
@@ -168,7 +201,7 @@ def estimate(record: Record, config: StartupConfig | None = None) -> FrictionEst
     else:
         cal = cfg.calibration if cfg.calibration is not None else shipped(CALIBRATION)
         scales = interval_scales(fit)
-        intervals = {k: cal.interval(k, v, scales[k]) for k, v in
+        intervals = {k: cal.interval(calibrated_name(k, fs), v, scales[k]) for k, v in
                      (("mu_s", fit.mu_s), ("mu_k", fit.mu_k))}
     values = found.returned
     diag = {"drive": fit.drive if fit else None, "drives": {d: w for d, w in why.items() if w},
@@ -177,6 +210,7 @@ def estimate(record: Record, config: StartupConfig | None = None) -> FrictionEst
             "evaluations": sum(f.evaluations for f in tried),
             "torque_and_drag_guess": best.guess if best else None,
             "interval_scale": interval_scales(best) if best else None,
+            "half_width": half_widths(best) if best else None,
             "rows": [asdict(r) for r in best.rows] if best else [],
             **{k: (None if v is None or not math.isfinite(v) else v)
                for k, v in found.unidentified().items()}}

@@ -40,6 +40,8 @@ REST_RPM = 3.0
 #: before the motion [s].
 MIN_REST_S = 3.0
 LEAD_S = 5.0
+#: The acceleration from rest to rotation takes at most this long [s].
+RAMP_S = 3.0
 #: Window lengths [s].
 MIN_WINDOW_S = 40.0
 MAX_WINDOW_S = 180.0
@@ -171,10 +173,15 @@ def find_windows(record: Record, piece: int = 0, offset: float = 0.0,
     for a, b in _runs(off & (speed > MOVING_RPM * RPM)):
         lead = int(round(LEAD_S * fs))
         need = int(round(MIN_REST_S * fs))
-        before = slice(max(0, a - need), a)
-        startup = a >= need and bool(np.all(rest[before] & off[before]))
-        i0 = max(0, a - lead) if startup else a
-        while startup and i0 < a and not (rest[i0] and off[i0]):
+        # the last sample at rest before the run (the acceleration from rest to the moving
+        # threshold takes up to RAMP_S) and enough rest, off bottom, before it
+        still = np.flatnonzero(rest[:a])
+        j = int(still[-1]) if still.size else -1
+        before = slice(max(0, j - need + 1), j + 1)
+        startup = (j >= need - 1 and a - j <= RAMP_S * fs
+                   and bool(np.all(rest[before] & off[before])))
+        i0 = max(0, j - lead) if startup else a
+        while startup and i0 < j and not (rest[i0] and off[i0]):
             i0 += 1
         i0, i1 = _still_bit(bit, i0, b, startup)
         i1 = min(i1, i0 + int(round(MAX_WINDOW_S * fs)))
