@@ -8,7 +8,8 @@
 # Writes dist/fmi2/*.fmu (FMI 2.0: linux64, win64, darwin64) and dist/fmi3/*.fmu (FMI 3.0:
 # x86_64-linux, x86_64-windows, aarch64-linux, x86_64-darwin, aarch64-darwin), each platform
 # whose compiler is installed; dist/*.fmu are copies of the FMI 2 ones;
-# dist/DrillStringWithObserver.ssp wires them (SSP 1.0).
+# dist/fmi2/ and dist/fmi3/DrillStringWithObserver.ssp wire each version's two FMUs (SSP 1.0),
+# dist/DrillStringWithObserver.ssp is a copy of the FMI 2 one.
 #
 # Environment: CC (default cc), EXTRA_CFLAGS (e.g. sanitizer flags, for a private build of
 # the x86-64 Linux binaries), MINGW_CC, AARCH64_CC, ZIG (cross compilers, defaults below;
@@ -258,11 +259,15 @@ build_all() {
         # dist/MODEL.fmu: the FMI 2 FMU, where the harness and the docs find it
         cp "dist/fmi2/$m.fmu" "dist/$m.fmu"
     done
-    # the plant and the observer wired as one SSP system (the FMI 2 FMUs inside)
-    "$PY" fmu_src/gen_ssp.py dist/DrillStringWithObserver.ssp \
-        modelDescription/DrillString.xml dist/fmi2/DrillString.fmu \
-        modelDescription/FrictionObserver.xml dist/fmi2/FrictionObserver.fmu
-    echo "== built dist/DrillStringWithObserver.ssp"
+    # the plant and the observer wired as one SSP system, one per FMI version (FMI 3 names
+    # some variables differently); dist/DrillStringWithObserver.ssp: the FMI 2 one
+    local fmi
+    for fmi in fmi2 fmi3; do
+        "$PY" fmu_src/gen_ssp.py "dist/$fmi/DrillStringWithObserver.ssp" \
+            "dist/$fmi/DrillString.fmu" "dist/$fmi/FrictionObserver.fmu"
+        echo "== built dist/$fmi/DrillStringWithObserver.ssp"
+    done
+    cp dist/fmi2/DrillStringWithObserver.ssp dist/DrillStringWithObserver.ssp
 }
 
 setup_venv

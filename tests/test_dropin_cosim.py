@@ -7,9 +7,11 @@
   harness gives with their item names.
 - plant -> observer (tau_m -> tau_m_meas, omega_td -> omega_td_meas, 0.01 s) in libcosim and in
   Ecos (FMI 2 and FMI 3) equals the harness's co-simulation (``estimate_online``) bit for bit.
-- dist/DrillStringWithObserver.ssp (SSP 1.0, validated by fmpy against the SSP schema) loads in
-  libcosim (``from_ssp_file``) and in Ecos with its reference-case parameter set, and runs as
-  the harness does.
+- dist/fmi2/ and dist/fmi3/DrillStringWithObserver.ssp (SSP 1.0, validated against the SSP
+  1.0 schema fmpy ships; dist/DrillStringWithObserver.ssp is the FMI 2 one) bind each
+  version's own names at the FMUs' start values and carry the OSP step annotation: libcosim
+  runs the FMI 2 one with ``from_ssp_file(path)`` alone, Ecos runs both with ``init()`` and
+  with the set ``referenceCase`` named, each as the harness does, bit for bit.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from __future__ import annotations
 import math
 import zipfile
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -28,6 +31,11 @@ from harness.fmu import FmuRunner
 STOP = 60.0
 STEP_NS = 10_000_000  # libcosim counts time in nanoseconds
 SSP = dropin.ROOT / "dist" / "DrillStringWithObserver.ssp"
+SSPS = {v: dropin.ROOT / "dist" / f"fmi{v}" / "DrillStringWithObserver.ssp" for v in (2, 3)}
+NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+      "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+      "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+      "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
 
 
 def _libcosim():
@@ -195,51 +203,149 @@ def test_ecos_plant_to_observer_equals_the_harness(version, harness_run):
     np.testing.assert_array_equal(got, harness_run)
 
 
-def test_ssp_holds_both_fmus_the_connections_and_the_reference_case():
-    from fmpy.ssp.ssd import read_ssd
-
-    # fmpy validates SystemStructure.ssd against the SSP 1.0 schema
-    ssd = read_ssd(str(SSP), validate=True)
-    assert [c.name for c in ssd.system.elements] == ["plant", "observer"]
-    with zipfile.ZipFile(SSP) as z:
+def _ssd(version: int) -> ET.Element:
+    with zipfile.ZipFile(SSPS[version]) as z:
         assert {"SystemStructure.ssd", "resources/DrillString.fmu",
                 "resources/FrictionObserver.fmu"} <= set(z.namelist())
-        root = ET.fromstring(z.read("SystemStructure.ssd"))
-    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
-          "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+        return ET.fromstring(z.read("SystemStructure.ssd"))
+
+
+def _ssd_schema():
+    """The SSP 1.0 schema as fmpy ships it (PyPI fmpy: fmpy/ssp/schema)."""
+    import fmpy
+    from lxml import etree
+
+    return etree.XMLSchema(file=str(Path(fmpy.__file__).parent / "ssp" / "schema" /
+                                    "SystemStructureDescription.xsd"))
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_ssd_validates_against_the_ssp_1_0_schema(version):
+    from lxml import etree
+
+    schema = _ssd_schema()
+    with zipfile.ZipFile(SSPS[version]) as z:
+        text = z.read("SystemStructure.ssd")
+    assert schema.validate(etree.fromstring(text)), schema.error_log
+    # the check can fail: the step annotation outside its ssd:Annotations
+    broken = text.replace(b"<ssd:Annotations>", b"").replace(b"</ssd:Annotations>", b"")
+    assert not schema.validate(etree.fromstring(broken))
+
+
+def test_ssp_archives_are_the_fmus_of_their_version():
+    assert SSPS[2].read_bytes() == SSP.read_bytes()  # dist/*.ssp: the FMI 2 one
+    for version, ssp in SSPS.items():
+        with zipfile.ZipFile(ssp) as z:
+            for model in dropin.MODELS:
+                packed = z.read(f"resources/{model}.fmu")
+                assert packed == dropin.fmu_of(model, version).read_bytes(), (version, model)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_ssp_holds_the_connections_the_step_and_the_reference_case(version, tmp_path):
+    root = _ssd(version)
     assert root.get("version") == "1.0"
+    assert [c.get("name") for c in root.iterfind("ssd:System/ssd:Elements/ssd:Component",
+                                                 NS)] == ["plant", "observer"]
     conns = {(c.get("startElement"), c.get("startConnector"), c.get("endElement"),
-              c.get("endConnector")) for c in root.iterfind(".//ssd:Connection", ns)}
+              c.get("endConnector")) for c in root.iterfind(".//ssd:Connection", NS)}
     assert conns == {("plant", "tau_m", "observer", "tau_m_meas"),
                      ("plant", "omega_td", "observer", "omega_td_meas")}
-    plant = root.find(".//ssd:Component[@name='plant']", ns)
-    values = {p.get("name"): p[0].get("value")
-              for p in plant.iterfind(".//ssv:Parameter", ns)}
+    # libcosim's step: the OSP annotation under the default experiment
+    steps = root.findall("ssd:DefaultExperiment/ssd:Annotations/ssc:Annotation"
+                         "[@type='com.opensimulationplatform']/osp:Algorithm/"
+                         "osp:FixedStepAlgorithm", NS)
+    assert [float(s.get("baseStepSize")) for s in steps] == [0.01]
+    assert float(root.find("ssd:DefaultExperiment", NS).get("stopTime")) == 600.0
+    plant = _parameter_set(root, "plant")
     # the reference case, independently of the generator: Table II's case 1 at 2500 m, 14 rpm
-    assert float(values["mu_s"]) == 0.34 and float(values["mu_k"]) == 0.187
-    assert float(values["bitDepth"]) == 2500.0
-    assert math.isclose(float(values["omega_c"]), 14.0 * math.pi / 30.0, rel_tol=1e-15)
-    plant_params = {sv.get("name") for sv in _scalar_variables("DrillString")
-                    if sv.get("causality") == "parameter"}
-    assert set(values) == plant_params
+    assert float(plant["mu_s"]) == 0.34 and float(plant["mu_k"]) == 0.187
+    assert float(plant["bitDepth"]) == 2500.0
+    assert math.isclose(float(plant["omega_c"]), 14.0 * math.pi / 30.0, rel_tol=1e-15)
 
 
-def test_libcosim_runs_the_ssp_like_the_harness(harness_run):
+def _parameter_set(root: ET.Element, component: str) -> dict[str, str]:
+    comp = root.find(f".//ssd:Component[@name='{component}']", NS)
+    sets = comp.findall(".//ssv:ParameterSet", NS)
+    assert [s.get("name") for s in sets] == ["referenceCase"]
+    return {p.get("name"): p[0].get("value") for p in sets[0].iterfind(".//ssv:Parameter", NS)}
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_ssp_binds_each_versions_own_names_at_the_fmus_start_values(version):
+    """Every parameter of the FMU the SSP packs is in the set under that FMU's name, at its
+    start value (so an engine that applies no set runs the same case); FMI 3 leaves out what
+    SSP 1.0 and Ecos cannot bind: arrays (probe.fraction) and Enumerations."""
+    from fmpy import read_model_description
+
+    root = _ssd(version)
+    for component, model in (("plant", "DrillString"), ("observer", "FrictionObserver")):
+        md = read_model_description(str(dropin.fmu_of(model, version)))
+        params = {v.name: v for v in md.modelVariables if v.causality == "parameter"}
+        left_out = {n for n, v in params.items()
+                    if v.type == "Enumeration" or getattr(v, "dimensions", None)}
+        bound = _parameter_set(root, component)
+        assert set(bound) == set(params) - left_out, component
+        for name, value in bound.items():
+            start = params[name].start
+            if params[name].type == "Boolean":
+                assert value == ("true" if start in ("true", "1", True) else "false"), name
+            elif params[name].type == "String":
+                assert value == (start or ""), name
+            else:
+                assert float(value) == float(start), name
+        if version == 3 and component == "plant":
+            assert left_out == {"probe.fraction", "normalForceModel", "controlMode"}
+            assert "probe[1].fraction" not in bound
+        if version == 2 and component == "plant":
+            assert left_out == set()
+            assert {"probe[1].fraction", "normalForceModel", "controlMode"} <= set(bound)
+
+
+def test_libcosim_runs_the_ssp_with_no_step_argument_like_the_harness(harness_run):
+    """``from_ssp_file(path)`` alone: the step comes from the SSD's OSP annotation, the
+    parameters from its (first) set."""
     Execution, _, _ = _libcosim()
-    ex = Execution.from_ssp_file(str(SSP), step_size=STEP_NS)
+    ex = Execution.from_ssp_file(str(SSP))
     got = _libcosim_chain(ex, ex.slave_index_from_instance_name("plant"),
                           ex.slave_index_from_instance_name("observer"))
+    assert ex.status().current_time == round(STOP / 0.01) * STEP_NS
     np.testing.assert_array_equal(got, harness_run[1:])
 
 
-def test_ecos_runs_the_ssp_with_its_parameter_set_like_the_harness(harness_run):
+@pytest.mark.parametrize("parameter_set", [None, "referenceCase"])
+@pytest.mark.parametrize("version", [2, 3])
+def test_ecos_runs_the_ssp_with_the_ssds_values_like_the_harness(version, parameter_set,
+                                                                 harness_run):
+    """Ecos's plain ``init()`` (no set named) and ``init(parameter_set="referenceCase")``:
+    every Real parameter the SSD binds reads back at the SSD's value, and the run equals the
+    harness's, FMI 2 and FMI 3."""
     Simulation, _ = _ecos()
-    sim = Simulation(ssp_path=str(SSP), step_size=0.01)
+    root = _ssd(version)
+    sim = Simulation(ssp_path=str(SSPS[version]), step_size=0.01)
     try:
-        sim.init(parameter_set="referenceCase")
+        if parameter_set is None:
+            sim.init()
+        else:
+            sim.init(parameter_set=parameter_set)
+        for component, model in (("plant", "DrillString"), ("observer", "FrictionObserver")):
+            reals = {v.get("name") for v in _real_parameters(model, version)}
+            for name, value in _parameter_set(root, component).items():
+                if name in reals:
+                    assert sim.get_real(f"{component}::{name}") == float(value), name
         assert sim.get_real("plant::mu_s") == 0.34
         got = _ecos_chain(sim)
     finally:
         sim.terminate()
         sim.free()
     np.testing.assert_array_equal(got, harness_run)
+
+
+def _real_parameters(model: str, version: int) -> list[ET.Element]:
+    root = ET.fromstring(zipfile.ZipFile(dropin.fmu_of(model, version))
+                         .read("modelDescription.xml"))
+    if version == 2:
+        return [sv for sv in root.iter("ScalarVariable")
+                if sv.get("causality") == "parameter" and sv[0].tag == "Real"]
+    return [v for v in root.find("ModelVariables") if v.tag == "Float64"
+            and v.get("causality") == "parameter" and v.find("Dimension") is None]
