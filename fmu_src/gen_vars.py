@@ -5,7 +5,7 @@ Writes ``<Model>_vars.h`` with
 - ``<Model>Vars``: the struct the FMI layers store every variable in (one field per scalar,
   named after it with ``.[]`` turned into ``_``; Real double, Integer int32, Enumeration
   int64, Boolean int, String a fixed buffer);
-- ``<MODEL>_VR_<field>`` constants;
+- ``<MODEL>_VR_<field>`` constants; each enumeration's items as ``<Model>_<Type>_<item>``;
 - the ``FmuVar`` table of the scalars (sorted by value reference), the FMI 3 table (one entry
   per FMI 3 variable: a scalar, or an array over its elements' scalars), the log categories;
 - ``<MODEL>_TABLES``: the designated initialisers of an ``FmuModel`` for all of the above.
@@ -91,6 +91,12 @@ def generate(src: Source) -> str:
     out += [f"}} {model}Vars;", ""]
     for v in src.variables:
         out.append(f"#define {up}_VR_{v.field} {v.vr}u")
+    out.append("")
+    # each enumeration's items by name, so the C code names a value as the XML does
+    for enum in src.enumerations.values():
+        out.append(f"enum {{ /* {enum.name} */")
+        out += [f"    {model}_{enum.name}_{i.name} = {i.value}," for i in enum.items]
+        out.append("};")
     out += ["", f"static const FmuVar {model}_var_table[] = {{"]
     for v in sorted(src.variables, key=lambda v: v.vr):
         lo, hi = _bounds(v)

@@ -27,6 +27,8 @@ from .fmu import FmuRunner, StartValue, default_fmu
 #: The observer's outputs a live run records (Real; ``startup`` is read as an Integer).
 LIVE_OUTPUTS = ("mu_s_hat", "mu_s_law", "mu_k_hat", "startupMuK", "startupMuSFit",
                 "startupWeight", "startupSnr")
+#: The observer's enumerated outputs a live run records, as their item values.
+STATUS_OUTPUTS = ("startup", "estimateStatus")
 ORDERS = ("jacobi", "gauss-seidel")
 
 
@@ -39,8 +41,9 @@ class LiveRun:
     time : ndarray
         Communication points t_1 .. t_n [s] (after each step).
     outputs : dict of ndarray
-        Each of :data:`LIVE_OUTPUTS` after every step; ``startup`` the stage's state (the
-        observer's StartupStatus item values).
+        Each of :data:`LIVE_OUTPUTS` after every step; ``startup`` the stage's state and
+        ``estimateStatus`` whether the estimates are in their calibrated range (the
+        observer's StartupStatus and EstimateStatus item values).
     step_seconds : ndarray
         Wall time of each of the observer's steps [s].
     """
@@ -71,9 +74,9 @@ def run_live(plant_start_values: Mapping[str, StartValue], stop_time: float, *,
         meas = [plant.vr("tau_m"), plant.vr("omega_td")]
         inputs = [obs.vr("tau_m_meas"), obs.vr("omega_td_meas")]
         out_vrs = [obs.vr(name) for name in outputs]
-        status_vr = [obs.vr("startup")]
+        status_vrs = [obs.vr(name) for name in STATUS_OUTPUTS]
         data = np.empty((n, len(outputs)))
-        status = np.empty(n, dtype=int)
+        status = np.empty((n, len(status_vrs)), dtype=int)
         seconds = np.empty(n)
         for k in range(n):
             t = k * step
@@ -87,10 +90,10 @@ def run_live(plant_start_values: Mapping[str, StartValue], stop_time: float, *,
             o.doStep(t, step)
             seconds[k] = time.perf_counter() - t0
             data[k] = o.getReal(out_vrs)
-            status[k] = o.getInteger(status_vr)[0]
+            status[k] = o.getInteger(status_vrs)
     finally:
         plant.close()
         obs.close()
     values = {name: data[:, j].copy() for j, name in enumerate(outputs)}
-    values["startup"] = status
+    values.update({name: status[:, j].copy() for j, name in enumerate(STATUS_OUTPUTS)})
     return LiveRun(time=(np.arange(n) + 1) * step, outputs=values, step_seconds=seconds)

@@ -91,6 +91,13 @@
         <Item name="off" value="4" description="startupStage = false"/>
       </Enumeration>
     </SimpleType>
+    <SimpleType name="EstimateStatus">
+      <Enumeration>
+        <Item name="ok" value="0" description="Every communication step so far the 0.01 s the estimates were calibrated for, and no sign of another coupling order"/>
+        <Item name="stepOutsideCalibratedRange" value="1" description="A communication step other than 0.01 s (the harness's 100 Hz, where gains, start-up stage and accuracy were measured): coarser holds the inputs longer, finer changes the adaptation; the estimates and the start-up stage are outside their calibrated range"/>
+        <Item name="inputOrderOutsideCalibration" value="2" description="A noise-free run from rest whose first top-drive speed is not the plant's 0: the inputs come one communication step fresher than in the calibration (a Gauss-Seidel master stepping the plant first; calibrated on a Jacobi master)"/>
+      </Enumeration>
+    </SimpleType>
   </TypeDefinitions>
 
   <LogCategories>
@@ -588,6 +595,11 @@
       description="Grid of the twins of the static law (12): their cells over nCells (at least 16 cells). 1 runs two twins on the observer's own grid; below 1, three (at mu_s_hat and +- delta_s) on the coarser grid, at about that fraction squared of the cost each (docs/observer.md, Twin grid)">
       <Real min="0.0" max="1.0" start="1.0"/>
     </ScalarVariable>
+    <!-- 98 -->
+    <ScalarVariable name="estimateStatus" valueReference="318" causality="output" variability="discrete"
+      description="Whether the estimates (mu_s_hat, mu_k_hat, mu_s_law and the start-up stage's) are within the range they were calibrated for: the first departure stays for the rest of the run and is logged once as a warning naming the step and the range">
+      <Enumeration declaredType="EstimateStatus"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -609,6 +621,7 @@
       <Unknown index="94" dependencies=""/>
       <Unknown index="95" dependencies=""/>
       <Unknown index="96" dependencies=""/>
+      <Unknown index="98" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="69"/>
@@ -634,6 +647,7 @@
       <Unknown index="94"/>
       <Unknown index="95"/>
       <Unknown index="96"/>
+      <Unknown index="98"/>
     </InitialUnknowns>
   </ModelStructure>
 

@@ -349,3 +349,89 @@ def _real_parameters(model: str, version: int) -> list[ET.Element]:
                 if sv.get("causality") == "parameter" and sv[0].tag == "Real"]
     return [v for v in root.find("ModelVariables") if v.tag == "Float64"
             and v.get("causality") == "parameter" and v.find("Dimension") is None]
+
+
+#: the plant's inputs an engine drives: the bit on bottom, and the speed-input mode (its
+#: controlMode item value 5, set as the FMI 2 Integer)
+INPUT_CASES = {"tau_bit": {"tau_bit": 3000.0},
+               "speedInput": {"controlMode": "speedInput", "omega_td_in": 6.0}}
+SPEED_INPUT = 5
+PLANT_OUTPUTS = ("omega_td", "tau_m", "omega_bit")
+
+
+def _plant_reference(start: dict) -> np.ndarray:
+    runner = FmuRunner(dropin.fmu_path("DrillString"), instance_name="reference")
+    try:
+        out = runner.run(start, 5.0, 0.01, outputs=list(PLANT_OUTPUTS))
+    finally:
+        runner.close()
+    return np.column_stack([out[k] for k in PLANT_OUTPUTS])
+
+
+@pytest.mark.parametrize("case", INPUT_CASES)
+def test_libcosim_drives_the_bit_torque_and_the_speed_input(case):
+    start = INPUT_CASES[case]
+    Execution, LocalSlave, Observer = _libcosim()
+    ex = Execution.from_step_size(step_size=STEP_NS)
+    s = ex.add_local_slave(LocalSlave(fmu_path=str(dropin.fmu_path("DrillString")),
+                                      instance_name="plant"))
+    for name, value in start.items():
+        if name == "controlMode":
+            assert ex.integer_initial_value(s, _vr(ex, s, name), SPEED_INPUT)
+        else:
+            assert ex.real_initial_value(s, _vr(ex, s, name), value)
+    observer = Observer.create_last_value()
+    ex.add_observer(observer)
+    refs = [_vr(ex, s, k) for k in PLANT_OUTPUTS]
+    rows = []
+    for _ in range(500):
+        assert ex.step(1)
+        rows.append(observer.last_real_values(s, refs))
+    np.testing.assert_array_equal(np.array(rows), _plant_reference(start)[1:])
+
+
+@pytest.mark.parametrize("case", INPUT_CASES)
+@pytest.mark.parametrize("version", [2, 3])
+def test_ecos_drives_the_bit_torque_and_the_speed_input(version, case):
+    """tau_bit in both versions; speedInput through FMI 2's Integer controlMode: Ecos skips
+    FMI 3 Enumerations, so with the FMI 3 FMU controlMode is not there to set."""
+    start = INPUT_CASES[case]
+    Simulation, Structure = _ecos()
+    structure = Structure()
+    structure.add_model("plant", dropin.fmu_of("DrillString", version))
+    sim = Simulation(structure=structure, step_size=0.01)
+    try:
+        if "controlMode" in start and version == 3:
+            with pytest.raises(Exception, match="controlMode"):
+                sim.set_integer("plant::controlMode", SPEED_INPUT)
+            return
+        for name, value in start.items():
+            if name == "controlMode":
+                sim.set_integer("plant::controlMode", SPEED_INPUT)
+            else:
+                sim.set_real(f"plant::{name}", value)
+        sim.init()
+        rows = [[sim.get_real(f"plant::{k}") for k in PLANT_OUTPUTS]]
+        for _ in range(500):
+            sim.step()
+            rows.append([sim.get_real(f"plant::{k}") for k in PLANT_OUTPUTS])
+    finally:
+        sim.terminate()
+        sim.free()
+    np.testing.assert_array_equal(np.array(rows), _plant_reference(start))
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_ssp_connects_the_plants_inputs_in_both_versions(version):
+    """The bit torque and the speed-input trace are connectors of the plant in both SSPs, so
+    an SSP tool can wire a bit-rock model and a speed trace to them."""
+    root = _ssd(version)
+    plant = root.find(".//ssd:Component[@name='plant']", NS)
+    inputs = {c.get("name") for c in plant.iterfind("ssd:Connectors/ssd:Connector", NS)
+              if c.get("kind") == "input"}
+    assert inputs == {"omega_sp", "tau_m_in", "omega_td_in", "tau_bit"}
+    observer = root.find(".//ssd:Component[@name='observer']", NS)
+    outputs = {c.get("name"): c[0] for c in observer.iterfind("ssd:Connectors/ssd:Connector",
+                                                             NS)}
+    tag = "Integer" if version == 2 else "Enumeration"
+    assert outputs["estimateStatus"].tag == f"{{{NS['ssc']}}}{tag}"

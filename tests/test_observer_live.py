@@ -10,6 +10,10 @@ from 80 s over 30 s of steps and switches mu_s_hat at about 110 s.
   stage runs), fed the same start-up, fit worse at mu_s 0.005 and 0.01 either side of the
   stage's answer than at it.
 - At 10 dB the stage measures the noise and stands aside: mu_s_hat stays the law's.
+- ``estimateStatus``: ok all along under the calibrated (Jacobi) order; a Gauss-Seidel master
+  (the plant stepped first: inputs one step fresher) is detected on these noise-free runs from
+  rest when the stage has measured the noise at 80 s, and said from then on
+  (tests/test_observer_range.py: the step, and noisy inputs, where the order is not judged).
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ from harness.fmu import default_fmu
 from harness.rig_loop import run_live
 
 REFINED, NOT_APPLICABLE = 2, 3  # the observer's StartupStatus items
+OK, ORDER = 0, 2  # its EstimateStatus items ok, inputOrderOutsideCalibration
 CASES = {"1": (0.34, 0.187), "2": (0.45, 0.28)}
 
 
@@ -92,3 +97,14 @@ def test_at_10_db_the_stage_stands_aside():
     assert 5.0 < o["startupSnr"][-1] < 20.0  # measured near 10 dB, below the stage's 20 dB
     assert np.all(o["startupWeight"] == 0.0)
     np.testing.assert_array_equal(o["mu_s_hat"], o["mu_s_law"])
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_estimate_status_says_when_the_order_is_not_the_calibrated_one(case, live):
+    jac, gs = live[(case, "jacobi")], live[(case, "gauss-seidel")]
+    assert np.all(jac.outputs["estimateStatus"] == OK)
+    status = gs.outputs["estimateStatus"]
+    # judged when the stage has measured the noise (scan start, 80 s), kept afterwards
+    first = int(np.argmax(status != OK))
+    assert np.all(status[:first] == OK) and np.all(status[first:] == ORDER)
+    assert abs(gs.time[first] - 80.0) <= 0.01 + 1e-9

@@ -84,7 +84,8 @@ typedef struct FmuModel {
      * solver steps, with the inputs just set in vars and the number of solver steps from the
      * model's present time to the end of the communication step (a real number: the end may
      * fall between grid times; 0 or less when the solver is already past it). For a model
-     * that interpolates an input over the communication step instead of holding it. */
+     * that interpolates an input over the communication step instead of holding it, or that
+     * watches the length of the master's steps. */
     void (*interval)(void *model, const void *vars, double steps);
     /* Write outputs and calculated parameters into vars. wanted is NULL (write them all) or
      * a map over the variable struct's bytes: wanted[offsetof(field)] is nonzero for the

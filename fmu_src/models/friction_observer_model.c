@@ -10,11 +10,35 @@
 #include "observer.h"
 #include "startup.h"
 
+/* The range the estimates were calibrated in: the harness's 100 Hz loop, a Jacobi master (the
+ * plant's outputs at t_k for the step from t_k). Gains, the start-up stage's schedule and the
+ * accuracy tests (docs/observer.md) were all measured there. */
+#define CALIBRATED_STEP MODEL_SYNC_STEP
+/* A step within this share of it is the calibrated one (a master's t_(k+1) - t_k rounding).
+ * Finer steps are outside the range too: at 0.005 s the static law's mu_s at 120 s moved by
+ * -8.9% and the refined mu_s by +1.0% against 0.01 s (case 1, noise-free, Jacobi). */
+#define STEP_TOLERANCE 1e-6
+/* The start-up stage's SNR above which the inputs are taken as a simulated plant's, noise-free
+ * [dB]: its estimate reads a smooth signal's curvature as noise (the noise-free harness run
+ * gives 73 dB), rig data and the harness's noisy records lie at 10-40 dB. */
+#define NOISE_FREE_SNR 60.0
+
+/* What the observer watches of the master, besides the inputs' values (saved in the state). */
+typedef struct Watch {
+    double comm_end;    /* the last communication point, the model's time [s] */
+    double omega_first; /* the first top-drive speed it was given [rad/s] */
+    int have_first;
+    int status;         /* FrictionObserver_EstimateStatus_* */
+} Watch;
+#define WATCH_SCALARS 4
+
 typedef struct Model {
     ModelBase base;     /* first: model_create sets it */
     DsObserver *obs;
     DsStartup *startup; /* NULL: startupStage = false */
     const FmuEnv *env;  /* the host's, for the stage's events */
+    double omega_c;     /* [rad/s], the start-up stage's "from rest" bound */
+    Watch watch;
 } Model;
 
 static int build(void *mp, DsStringConfig *cfg, const void *vp, const FmuEnv *env, char *err,
@@ -51,6 +75,7 @@ static int build(void *mp, DsStringConfig *cfg, const void *vp, const FmuEnv *en
                                 &g, err, errlen);
     if (!m->obs) return -1;
     m->env = env;
+    m->omega_c = v->omega_c;
     if (v->startupStage) {
         DsStartupConfig sc = ds_startup_defaults();
         sc.window = v->startupWindow;
@@ -95,6 +120,60 @@ static void log_startup(const Model *m, DsStartupStatus before)
                     t, r.snr_db, r.weight);
 }
 
+/* The first departure from the calibrated range: kept, and said once. */
+static int leave_range(Model *m, int status)
+{
+    if (m->watch.status != FrictionObserver_EstimateStatus_ok) return 0;
+    m->watch.status = status;
+    return 1;
+}
+
+/* At the start of each communication step (FmuModel.interval): its length, from the end of
+ * the last one to this one's end; the first inputs of the run. */
+static void interval(void *mp, const void *vp, double steps)
+{
+    Model *m = mp;
+    const FrictionObserverVars *v = vp;
+    const double end = ds_observer_time(m->obs) + steps * ds_observer_dt(m->obs);
+    const double h = end - m->watch.comm_end;
+    if (!m->watch.have_first) {
+        m->watch.omega_first = v->omega_td_meas;
+        m->watch.have_first = 1;
+    }
+    if (fabs(h - CALIBRATED_STEP) > CALIBRATED_STEP * STEP_TOLERANCE &&
+        leave_range(m, FrictionObserver_EstimateStatus_stepOutsideCalibratedRange))
+        m->env->log(m->env, FMU_LOG_WARNING, "logStatusWarning",
+                    "communication step %g s at t = %g s is %s than the %g s the observer's "
+                    "estimates were calibrated for (calibrated range: communication steps of "
+                    "%g s, inputs at 100 Hz): mu_s_hat, mu_k_hat, mu_s_law and the start-up "
+                    "stage are outside their calibrated range for the rest of the run "
+                    "(estimateStatus = stepOutsideCalibratedRange); step at %g s",
+                    h, m->watch.comm_end, h > CALIBRATED_STEP ? "coarser" : "finer",
+                    CALIBRATED_STEP, CALIBRATED_STEP, CALIBRATED_STEP);
+    if (end > m->watch.comm_end) m->watch.comm_end = end;
+}
+
+/* When the start-up stage has measured the inputs' noise (it leaves `waiting`): a noise-free
+ * run from rest that a Jacobi master feeds starts at the plant's speed 0 exactly; one step
+ * fresher inputs (a Gauss-Seidel master stepping the plant first) start above it. Noisy
+ * inputs carry no such mark: the order is then not judged. */
+static void check_order(Model *m, DsStartupStatus before)
+{
+    const DsStartupResult r = ds_startup_result(m->startup, m->obs);
+    if (before != DS_STARTUP_WAITING || r.status == DS_STARTUP_WAITING) return;
+    const double w0 = m->watch.omega_first;
+    if (r.snr_db >= NOISE_FREE_SNR && w0 != 0.0 && fabs(w0) <= m->omega_c &&
+        leave_range(m, FrictionObserver_EstimateStatus_inputOrderOutsideCalibration))
+        m->env->log(m->env, FMU_LOG_WARNING, "logStatusWarning",
+                    "the run starts from rest with noise-free inputs (SNR %.0f dB) but its first "
+                    "top-drive speed is %g rad/s, not the plant's 0: the inputs come one "
+                    "communication step fresher than in the calibration (a Gauss-Seidel master "
+                    "stepping the plant first; calibrated range: a Jacobi master, the plant's "
+                    "outputs at t_k for the step from t_k). mu_k_hat and mu_s_law are outside "
+                    "their calibrated range (estimateStatus = inputOrderOutsideCalibration)",
+                    r.snr_db, w0);
+}
+
 static void step(void *mp, const void *vp)
 {
     Model *m = mp;
@@ -104,6 +183,7 @@ static void step(void *mp, const void *vp)
         const DsStartupStatus before = ds_startup_result(m->startup, m->obs).status;
         ds_startup_step(m->startup, m->obs, v->tau_m_meas, v->omega_td_meas);
         log_startup(m, before);
+        check_order(m, before);
     }
 }
 
@@ -139,30 +219,47 @@ static void outputs(const void *mp, void *vp, const unsigned char *wanted)
     v->newtonStep = o->newton;
     model_grid_facts(s, &v->solverStep, &v->nNodes, &v->stringLengthModel, &v->travelTime);
     v->coulombScale = o->coulomb;
+    v->estimateStatus = m->watch.status;
 }
 
-/* dynamic state: the observer, then the start-up stage (when it runs) */
+/* dynamic state: the watch, the observer, then the start-up stage (when it runs) */
 static size_t state_size(const void *mp)
 {
     const Model *m = mp;
-    return ds_observer_state_size(m->obs) + (m->startup ? ds_startup_state_size(m->startup) : 0);
+    return WATCH_SCALARS * sizeof(double) + ds_observer_state_size(m->obs) +
+           (m->startup ? ds_startup_state_size(m->startup) : 0);
 }
 
 static void state_save(const void *mp, void *buf)
 {
     const Model *m = mp;
-    ds_observer_state_save(m->obs, buf);
-    if (m->startup)
-        ds_startup_state_save(m->startup, (unsigned char *)buf + ds_observer_state_size(m->obs));
+    const Watch *w = &m->watch;
+    const double head[WATCH_SCALARS] = {w->comm_end, w->omega_first, (double)w->have_first,
+                                        (double)w->status};
+    unsigned char *p = buf;
+    memcpy(p, head, sizeof head);
+    p += sizeof head;
+    ds_observer_state_save(m->obs, p);
+    if (m->startup) ds_startup_state_save(m->startup, p + ds_observer_state_size(m->obs));
 }
 
 static void state_load(void *mp, const void *buf)
 {
     Model *m = mp;
-    ds_observer_state_load(m->obs, buf);
-    if (m->startup)
-        ds_startup_state_load(m->startup,
-                              (const unsigned char *)buf + ds_observer_state_size(m->obs));
+    double head[WATCH_SCALARS];
+    const unsigned char *p = buf;
+    memcpy(head, p, sizeof head);
+    p += sizeof head;
+    m->watch.comm_end = head[0];
+    m->watch.omega_first = head[1];
+    m->watch.have_first = head[2] != 0.0;
+    /* a status out of the items' range (a blob not written here) reads as a departure */
+    m->watch.status = head[3] >= 0.0 &&
+                              head[3] <= FrictionObserver_EstimateStatus_inputOrderOutsideCalibration
+                          ? (int)head[3]
+                          : FrictionObserver_EstimateStatus_stepOutsideCalibratedRange;
+    ds_observer_state_load(m->obs, p);
+    if (m->startup) ds_startup_state_load(m->startup, p + ds_observer_state_size(m->obs));
 }
 
 static void release(void *mp)
@@ -173,4 +270,4 @@ static void release(void *mp)
 }
 
 /* The string is checked with the initial guesses as its friction factors. */
-MODEL_DEFINE(FrictionObserverVars, FRICTIONOBSERVER_TABLES, mu_s_0, mu_k_0, NULL)
+MODEL_DEFINE(FrictionObserverVars, FRICTIONOBSERVER_TABLES, mu_s_0, mu_k_0, interval)
