@@ -17,6 +17,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 import zipfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -435,3 +437,64 @@ def test_ssp_connects_the_plants_inputs_in_both_versions(version):
                                                              NS)}
     tag = "Integer" if version == 2 else "Enumeration"
     assert outputs["estimateStatus"].tag == f"{{{NS['ssc']}}}{tag}"
+
+
+def test_libcosim_cannot_load_an_fmi3_fmu():
+    """The README's libcosim row: libcosimpy 0.0.6 crashes on an FMI 3 FMU (so the FMI 3 SSP
+    is for other engines). Run apart, since it takes the process down; when a libcosimpy
+    loads it, this fails and the row is to be updated."""
+    _libcosim()
+    fmu = str(dropin.fmi3_path("DrillString"))
+    code = ("from libcosimpy import CosimExecution, CosimSlave\n"
+            "ex = CosimExecution.CosimExecution.from_step_size(step_size=10_000_000)\n"
+            f"slave = CosimSlave.CosimLocalSlave(fmu_path={fmu!r}, instance_name='p')\n"
+            "print('loaded', ex.add_local_slave(slave), ex.step(1))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode != 0 and "loaded" not in proc.stdout, (proc.returncode, proc.stdout)
+
+
+def test_ecos_refuses_an_ssv_enumeration(tmp_path):
+    """Why the FMI 3 SSD binds no Enumeration: the same SSP with controlMode = pi as an
+    ssv:Enumeration value does not load in Ecos."""
+    Simulation, _ = _ecos()
+    src = SSPS[3]
+    broken = tmp_path / "enumeration.ssp"
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(broken, "w") as zout:
+        for info in zin.infolist():
+            data = zin.read(info)
+            if info.filename == "SystemStructure.ssd":
+                marker = b'<ssv:Parameter name="mu_s">'
+                assert data.count(marker) == 1
+                data = data.replace(marker, b'<ssv:Parameter name="controlMode">'
+                                    b'<ssv:Enumeration value="pi" /></ssv:Parameter>' + marker)
+            zout.writestr(info, data)
+    from lxml import etree
+
+    ssd = etree.fromstring(zipfile.ZipFile(broken).read("SystemStructure.ssd"))
+    assert _ssd_schema().validate(ssd)  # valid SSP 1.0 ...
+    with pytest.raises(Exception, match="ssv:Parameter"):  # ... that Ecos does not read
+        Simulation(ssp_path=str(broken), step_size=0.01)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_ecos_sees_the_enumerations_only_as_fmi2_integers(version):
+    """The README's Ecos row: FMI 2 Integers readable, FMI 3 Enumerations not there."""
+    Simulation, Structure = _ecos()
+    structure = Structure()
+    structure.add_model("plant", dropin.fmu_of("DrillString", version))
+    structure.add_model("observer", dropin.fmu_of("FrictionObserver", version))
+    sim = Simulation(structure=structure, step_size=0.01)
+    names = ("plant::controlMode", "plant::normalForceModel", "observer::startup",
+             "observer::estimateStatus")
+    try:
+        sim.init()
+        for name in names:
+            if version == 2:
+                assert sim.get_integer(name) == 0, name  # pi, gravity, waiting, ok
+            else:
+                with pytest.raises(Exception, match=name.split("::")[1]):
+                    sim.get_integer(name)
+    finally:
+        sim.terminate()
+        sim.free()
