@@ -376,15 +376,30 @@ DsStartupResult ds_startup_result(const DsStartup *st, const DsObserver *o)
 
 /* ---------------------------------------------------------------- state */
 
-static size_t arrays_bytes(const DsStartup *st)
+/* The stage's arrays in the state blob, in order: one list for its size, save and load. */
+typedef struct StatePart {
+    double *a;
+    size_t n;
+} StatePart;
+#define STATE_PARTS 6
+
+static void state_parts(const DsStartup *st, StatePart parts[STATE_PARTS])
 {
-    return (2 * (size_t)st->window_steps + 2 * (size_t)st->n_samples_max +
-            2 * (size_t)st->coarse_cap + 2 * (size_t)st->fine_cap) * sizeof(double);
+    const StatePart list[STATE_PARTS] = {
+        {st->inputs, 2 * (size_t)st->window_steps}, {st->samples, 2 * (size_t)st->n_samples_max},
+        {st->coarse, (size_t)st->coarse_cap},       {st->coarse_cost, (size_t)st->coarse_cap},
+        {st->fine, (size_t)st->fine_cap},           {st->fine_cost, (size_t)st->fine_cap},
+    };
+    memcpy(parts, list, sizeof list);
 }
 
 size_t ds_startup_state_size(const DsStartup *st)
 {
-    return sizeof(Dynamic) + arrays_bytes(st) + ds_observer_state_size(st->copy);
+    StatePart parts[STATE_PARTS];
+    state_parts(st, parts);
+    size_t n = 0;
+    for (size_t k = 0; k < STATE_PARTS; k++) n += parts[k].n;
+    return sizeof(Dynamic) + n * sizeof(double) + ds_observer_state_size(st->copy);
 }
 
 void ds_startup_state_save(const DsStartup *st, void *buf)
@@ -392,12 +407,9 @@ void ds_startup_state_save(const DsStartup *st, void *buf)
     unsigned char *p = buf;
     memcpy(p, &st->d, sizeof(Dynamic));
     p += sizeof(Dynamic);
-    const struct { const double *a; size_t n; } parts[] = {
-        {st->inputs, 2 * (size_t)st->window_steps}, {st->samples, 2 * (size_t)st->n_samples_max},
-        {st->coarse, (size_t)st->coarse_cap},       {st->coarse_cost, (size_t)st->coarse_cap},
-        {st->fine, (size_t)st->fine_cap},           {st->fine_cost, (size_t)st->fine_cap},
-    };
-    for (size_t k = 0; k < sizeof parts / sizeof parts[0]; k++) {
+    StatePart parts[STATE_PARTS];
+    state_parts(st, parts);
+    for (size_t k = 0; k < STATE_PARTS; k++) {
         memcpy(p, parts[k].a, parts[k].n * sizeof(double));
         p += parts[k].n * sizeof(double);
     }
@@ -409,12 +421,9 @@ void ds_startup_state_load(DsStartup *st, const void *buf)
     const unsigned char *p = buf;
     memcpy(&st->d, p, sizeof(Dynamic));
     p += sizeof(Dynamic);
-    const struct { double *a; size_t n; } parts[] = {
-        {st->inputs, 2 * (size_t)st->window_steps}, {st->samples, 2 * (size_t)st->n_samples_max},
-        {st->coarse, (size_t)st->coarse_cap},       {st->coarse_cost, (size_t)st->coarse_cap},
-        {st->fine, (size_t)st->fine_cap},           {st->fine_cost, (size_t)st->fine_cap},
-    };
-    for (size_t k = 0; k < sizeof parts / sizeof parts[0]; k++) {
+    StatePart parts[STATE_PARTS];
+    state_parts(st, parts);
+    for (size_t k = 0; k < STATE_PARTS; k++) {
         memcpy(parts[k].a, p, parts[k].n * sizeof(double));
         p += parts[k].n * sizeof(double);
     }

@@ -29,6 +29,22 @@ static const char *lib_error(void) { return dlerror(); }
 
 #define MAX_VARS 256
 
+/* The library at path, or NULL after printing why. */
+static Library lib_load(const char *path)
+{
+    Library lib = lib_open(path);
+    if (!lib) fprintf(stderr, "%s: %s\n", path, lib_error());
+    return lib;
+}
+
+/* 1 if an FMI call returned OK (fmi2OK and fmi3OK are both 0); else 0, saying which call. */
+static int status_ok(int status, const char *what)
+{
+    if (status == 0) return 1;
+    printf("FAIL: %s returned %d\n", what, status);
+    return 0;
+}
+
 static void *sym(Library lib, const char *name)
 {
     void *p = lib_sym(lib, name);

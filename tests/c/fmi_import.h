@@ -43,11 +43,8 @@ static void logger(fmi2ComponentEnvironment env, fmi2String instanceName, fmi2St
 /* The library at path with its functions, or NULL (message printed). */
 static Library api_load(const char *path, Api *api)
 {
-    Library lib = lib_open(path);
-    if (!lib) {
-        fprintf(stderr, "%s: %s\n", path, lib_error());
-        return NULL;
-    }
+    Library lib = lib_load(path);
+    if (!lib) return NULL;
     *(void **)&api->instantiate = sym(lib, "fmi2Instantiate");
     *(void **)&api->free_instance = sym(lib, "fmi2FreeInstance");
     *(void **)&api->setup = sym(lib, "fmi2SetupExperiment");
@@ -68,11 +65,6 @@ static Library api_load(const char *path, Api *api)
     return lib;
 }
 
-static int ok(fmi2Status st, const char *what)
-{
-    if (st == fmi2OK) return 1;
-    printf("FAIL: %s returned %d\n", what, (int)st);
-    return 0;
-}
+static int ok(fmi2Status st, const char *what) { return status_ok((int)st, what); }
 
 #endif

@@ -51,11 +51,8 @@ static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String ca
 
 static Library api_load(const char *path, Api3 *api)
 {
-    Library lib = lib_open(path);
-    if (!lib) {
-        fprintf(stderr, "%s: %s\n", path, lib_error());
-        return NULL;
-    }
+    Library lib = lib_load(path);
+    if (!lib) return NULL;
     *(void **)&api->instantiate = sym(lib, "fmi3InstantiateCoSimulation");
     *(void **)&api->free_instance = sym(lib, "fmi3FreeInstance");
     *(void **)&api->enter_init = sym(lib, "fmi3EnterInitializationMode");
@@ -75,12 +72,7 @@ static Library api_load(const char *path, Api3 *api)
     return lib;
 }
 
-static int ok(fmi3Status st, const char *what)
-{
-    if (st == fmi3OK) return 1;
-    printf("FAIL: %s returned %d\n", what, (int)st);
-    return 0;
-}
+static int ok(fmi3Status st, const char *what) { return status_ok((int)st, what); }
 
 /* The driver's instance: the library's functions and the FMU instance. */
 
