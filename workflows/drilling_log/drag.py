@@ -28,10 +28,14 @@ from harness.well_file import WellFile
 
 from .windows import LogWindow
 
-#: Windows within this distance of one another form a group [m].
-GROUP_M = 30.0
+#: Windows within this distance of one another form a group [m]: one depth (the windows before
+#: and after a connection share the bit depth; friction changes with depth between stands).
+GROUP_M = 3.0
 #: The speeds must spread by at least this share of their mean [-].
 MIN_SPEED_SPREAD = 0.2
+#: A window's rotation is settled when its torque's means over the third and the last quarter
+#: agree within this share [-] (the noise moves them by about 0.3% at 30 dB over 60 s).
+SETTLED = 0.01
 #: The fitted damping is used only with a relative standard error up to this [-].
 MAX_K_T_ERROR = 0.3
 
@@ -94,6 +98,13 @@ def steady_parts(windows: Sequence[LogWindow], wf: WellFile) -> list[SteadyPart]
             continue
         half = rec.time >= 0.5 * rec.time[-1]
         if not torque_oscillation(rec.time, rec.tau_m, float(rec.time[half][0])).steady:
+            continue
+        # settled: the torque's mean over the third and the last quarter agree (a stick-slip
+        # dying out after a start or a set-point change has a mean of its own)
+        q3 = (rec.time >= 0.5 * rec.time[-1]) & (rec.time < 0.75 * rec.time[-1])
+        q4 = rec.time >= 0.75 * rec.time[-1]
+        m3, m4 = float(np.mean(rec.tau_m[q3])), float(np.mean(rec.tau_m[q4]))
+        if abs(m3 - m4) > SETTLED * abs(m4):
             continue
         well = wf.at_depth(w.bit_depth).well()
         out.append(SteadyPart(i, w.bit_depth, float(np.mean(rec.omega_td[half])),

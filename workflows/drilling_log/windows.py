@@ -42,6 +42,8 @@ MIN_REST_S = 3.0
 LEAD_S = 5.0
 #: The acceleration from rest to rotation takes at most this long [s].
 RAMP_S = 3.0
+#: A window ends where the speed last lies within (1 - this) of its median level [-].
+SPEED_LEVEL = 0.8
 #: Window lengths [s].
 MIN_WINDOW_S = 40.0
 MAX_WINDOW_S = 180.0
@@ -168,7 +170,9 @@ def find_windows(record: Record, piece: int = 0, offset: float = 0.0,
         assert record.bit_depth is not None and record.hole_depth is not None
         bit = np.asarray(record.bit_depth, dtype=float)
         off = np.asarray(record.hole_depth, dtype=float) - bit > off_bottom
-    rest = speed < REST_RPM * RPM
+    # at rest: the 1 s median below REST_RPM (the speed channel's noise at rest stays in it,
+    # a sample's now and then above it does not make rotation)
+    rest = _moving_median(record.omega_td, int(round(3 * fs))) < REST_RPM * RPM
     out: list[LogWindow] = []
     for a, b in _runs(off & (speed > MOVING_RPM * RPM)):
         lead = int(round(LEAD_S * fs))
@@ -184,9 +188,18 @@ def find_windows(record: Record, piece: int = 0, offset: float = 0.0,
         while startup and i0 < j and not (rest[i0] and off[i0]):
             i0 += 1
         i0, i1 = _still_bit(bit, i0, b, startup)
+        i1 = _steady_end(speed, i0, i1)
         i1 = min(i1, i0 + int(round(MAX_WINDOW_S * fs)))
         out.append(_window(record, piece, offset, i0, i1, startup, bit))
     return out
+
+
+def _steady_end(speed: np.ndarray, i0: int, i1: int) -> int:
+    """The window's end: before the speed leaves its level for good (a stop, a new set-point:
+    the motor torque then holds the top drive's J*d(omega)/dt)."""
+    level = float(np.median(speed[i0:i1 + 1]))
+    inside = np.flatnonzero(np.abs(speed[i0:i1 + 1] - level) <= (1.0 - SPEED_LEVEL) * level)
+    return i0 + int(inside[-1]) if inside.size else i1
 
 
 def _still_bit(bit: np.ndarray, i0: int, i1: int, startup: bool) -> tuple[int, int]:
