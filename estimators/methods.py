@@ -122,6 +122,10 @@ class Method:
         ``"module:function"``: ``pool({piece: estimate}) -> (FrictionEstimate, {piece:
         weight})`` combines the estimates of several pieces of one rig file; None: the longest piece alone (a dynamic
         observer and a spectrum both need one unbroken record).
+    field_config : dict
+        Config fields for rig data (:meth:`setup`'s ``field=True``): what a rig's export
+        needs that a simulated record does not (the RDF reads the motor torque when there is
+        no torque sub).
     domain : str
         What the method was trained on, when it knows one well only (a record of another well
         is refused); empty for the model-based methods, which take any well's metadata.
@@ -148,6 +152,7 @@ class Method:
     calibrated: Calibrated | None = None
     pool: str | None = None
     domain: str = ""
+    field_config: Mapping[str, Any] = field(default_factory=dict)
     about: str = ""
     docs: str = ""
 
@@ -183,11 +188,11 @@ class Method:
         return RECORD_LENGTHS[self.record]
 
     def setup(self, network: Any = None, fmus: Mapping[str, Any] | None = None,
-              **fields: Any) -> Any:
+              rig_data: bool = False, **fields: Any) -> Any:
         """A config of this method for a job: ``network`` into its :attr:`network` field (when it
         has one), an FMU of ``fmus`` (FMU name -> path) into each field that names that FMU,
-        and ``fields`` (dotted names)."""
-        given = dict(fields)
+        :attr:`field_config` for ``rig_data``, and ``fields`` (dotted names)."""
+        given = {**(self.field_config if rig_data else {}), **fields}
         if network is not None and self.network is not None:
             given[self.network] = network
         for name, kind in self.assets:
@@ -248,6 +253,12 @@ class Method:
         return _function(self.pool)(estimates)
 
 
+def calibrated_in(module: str, scale_text: str) -> Calibrated:
+    """Intervals calibrated as ``module``'s ``calibration_scale`` and ``calibration_path``
+    say."""
+    return Calibrated(f"{module}:calibration_scale", scale_text, f"{module}:calibration_path")
+
+
 def _decimate(history: Mapping[str, Any], step: float) -> dict[str, list[float]]:
     """The estimate histories (``time``, ``mu_s_hat``, ``mu_k_hat``) at one sample per ``step``
     seconds."""
@@ -304,18 +315,18 @@ METHODS: tuple[Method, ...] = (
               "kinematic_share", "window_start", "interval_scale", "mu_s_unidentified",
               "history"),
         paper=True, assets=(("fmu", "fmu:FrictionObserver"),),
-        calibrated=Calibrated("estimators.observer:calibration_scale",
-                              "sqrt(s^2 + 0.01^2), s the standard deviation of the adapted "
-                              "history over the averaging window",
-                              "estimators.observer:calibration_path"),
+        calibrated=calibrated_in("estimators.observer",
+                                 "sqrt(s^2 + 0.01^2), s the standard deviation of the adapted "
+                                 "history over the averaging window"),
         docs="docs/observer.md"),
     Method(
         "rdf", "recursive dynamics",
         "Algorithm 2, the recursive dynamics framework: mu_k and omega_c",
         "estimators.rdf", "RdfConfig", ("mu_k", "omega_c"), "short",
         keep=("samples_used", "residual_rms", "omega_c_hat", "omega_c_identified", "cutoffs",
-              "omega_c_interval", "mu_k_sd"),
+              "omega_c_interval", "mu_k_sd", "torque"),
         paper=True, table=("mu_s", "mu_k", "omega_c"), pool="estimators.rdf.pool:pool",
+        field_config={"torque": "auto"},
         docs="docs/rdf.md"),
     Method(
         "ml", "machine learning",
@@ -326,9 +337,7 @@ METHODS: tuple[Method, ...] = (
         paper=True, assets=(("model", "network"),), network="model",
         domain="the well (string, survey, normal force, top drive) and depths its network was "
                "trained on",
-        calibrated=Calibrated("estimators.ml.estimator:calibration_scale",
-                              "1 (a constant width)",
-                              "estimators.ml.estimator:calibration_path"),
+        calibrated=calibrated_in("estimators.ml.estimator", "1 (a constant width)"),
         docs="docs/ml.md"),
     Method(
         "hybrid", "hybrid (RDF mu_k fixed)",
@@ -358,11 +367,9 @@ METHODS: tuple[Method, ...] = (
         keep=("drive", "drives", "head_cost", "misfit", "t_on", "interval_scale",
               "torque_and_drag_guess", "mu_s_unidentified", "mu_k_unidentified"),
         assets=(("fmu", "fmu:DrillString"),),
-        calibrated=Calibrated("estimators.startup.estimator:calibration_scale",
-                              "the fit's own half-width (mu_s: the likelihood-ratio set over "
-                              "rows across mu_k's interval; mu_k: the tail mean's standard "
-                              "error over the replay's slope)",
-                              "estimators.startup.estimator:calibration_path"),
+        calibrated=calibrated_in("estimators.startup.estimator",
+                                 "1% of mu_k; for mu_s the likelihood set's half-width with 3% "
+                                 "of mu_s in quadrature (calibrated apart below 4 Hz)"),
         about=("The **start-up replay** (docs/drilling-log.md) gets the short record: the "
                "start from rest replayed through the plant at trial frictions under the "
                "record's own controller (or its measured speed), mu_s and mu_k fitted together "

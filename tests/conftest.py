@@ -18,3 +18,14 @@ def runner(fmu_path: Path) -> FmuRunner:
     r = FmuRunner(fmu_path)
     yield r
     r.close()
+
+
+def assert_start_refused(runner: FmuRunner, start: dict, variable: str, limit: str) -> None:
+    """Starting ``runner`` with ``start`` fails with an FMU error that names the variable and
+    the limit it breaks."""
+    from harness.fmu import FmuError
+
+    with pytest.raises(FmuError) as exc:
+        runner.run(start, stop_time=0.1)
+    text = " ".join(exc.value.messages)
+    assert variable in text and limit in text, text

@@ -66,19 +66,47 @@ def test_no_window_and_no_rotation_are_refused(steady):
         estimate(still)
 
 
-def test_stick_slip_interval_spans_the_swing_and_holds_the_truth():
-    """Case 1 (gravity normal force, stick-slip): the mean torque is not the kinetic torque,
-    and the soft-string model is not the plant's, so the estimate is biased (0.147 for 0.187);
-    the interval spans the torque's swing (wide) rather than the mean's standard error."""
+def test_stick_slip_gives_no_number_but_the_reason_and_the_swing():
+    """Case 1 (gravity normal force, stick-slip): the mean torque is not the kinetic torque
+    (the value is 0.147 for 0.187, docs/baseline.md); an interval spanning the torque's swing
+    (-0.006 to 0.43 on a drilling log) says nothing, so mu_k is not identified, with the
+    reason naming the stick-slip and the swing, and the value in the diagnostics."""
     rec = harness.simulate({"mu_s": 0.34, "mu_k": 0.187}, 120.0,
                            inputs=lambda t: {"omega_sp": 60 * RPM})
     est = estimate(rec)
-    lo, hi = est.intervals["mu_k"]
-    assert not est.diagnostics["torque_oscillation"].steady
-    assert est.mu_k < 0.9 * 0.187  # the bias of docs/baseline.md
-    assert lo <= 0.187 <= hi and hi - lo > 0.05
-    assert "swing" in est.diagnostics["interval"]
+    assert est.mu_k is None and est.intervals == {}
+    why = est.reasons["mu_k"]
+    assert "stick-slip" in why and "not the kinetic torque" in why and " to " in why, why
+    assert est.diagnostics["mu_k_unidentified"] < 0.9 * 0.187  # the bias of docs/baseline.md
 
+
+def _with_depths(rec, bit, hole):
+    import numpy as np
+
+    n = rec.time.size
+    return replace(rec, bit_depth=np.full(n, 2200.0) + bit, hole_depth=np.full(n, 2200.0) + hole)
+
+
+def test_a_window_with_a_stop_a_depth_change_or_the_bit_on_bottom_is_refused(steady):
+    """One factor cannot average a stop, two depths or the bit's torque into the rotating
+    torque: each is named with where."""
+    import numpy as np
+
+    t = steady.time
+    w = steady.omega_td.copy()
+    w[(t > 70) & (t < 75)] = 0.0
+    with pytest.raises(EstimationError, match=r"the rotation stops in the averaging window .*"
+                                              r"from t = 70\.\d s"):
+        estimate(replace(steady, omega_td=w))
+    moving = _with_depths(steady, np.where(t > 60, 3.0, 0.0), 5.0)
+    with pytest.raises(EstimationError, match=r"the bit moves by 3\.0 m"):
+        estimate(moving)
+    on_bottom = _with_depths(steady, 0.0, np.where(t > 80, 0.0, 5.0))
+    with pytest.raises(EstimationError, match=r"the bit is on bottom .* from t = 80\.\d s"):
+        estimate(on_bottom)
+    # off bottom at one depth: the same factor as without depth channels
+    off = estimate(_with_depths(steady, 0.0, 5.0))
+    assert off.mu_k == estimate(steady).mu_k
 
 
 def test_the_soft_string_force_needs_the_records_mud_density():
@@ -87,4 +115,6 @@ def test_the_soft_string_force_needs_the_records_mud_density():
     rec = harness.simulate({"mu_s": 0.34, "mu_k": 0.187}, 30.0)
     with pytest.raises(EstimationError, match="has no mudDensity"):
         estimate(without(rec, "mudDensity"))
-    assert estimate(without(rec, "mudDensity"), BaselineConfig(normal_force="record")).mu_k > 0
+    est = estimate(without(rec, "mudDensity"), BaselineConfig(normal_force="record"))
+    # 30 s of stick-slip: no number, but the factor was computed with the record's force
+    assert est.mu_k is None and est.diagnostics["mu_k_unidentified"] > 0

@@ -19,10 +19,10 @@ import math
 
 import numpy as np
 import pytest
+from conftest import assert_start_refused
 import scipy.signal
 
 import harness
-from harness.fmu import FmuError
 from workflows.cases import CASES
 from reference import RPM, Section
 
@@ -126,10 +126,7 @@ BAD = [
 
 @pytest.mark.parametrize("start,variable,limit", BAD, ids=[f"{b[1]}-{b[2]}" for b in BAD])
 def test_bad_mitigation_parameter_is_rejected_with_a_message(runner, start, variable, limit):
-    with pytest.raises(FmuError) as exc:
-        runner.run(start, stop_time=0.1)
-    text = " ".join(exc.value.messages)
-    assert variable in text and limit in text, text
+    assert_start_refused(runner, start, variable, limit)
 
 
 @pytest.fixture(scope="module")

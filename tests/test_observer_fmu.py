@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import assert_start_refused
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
@@ -145,10 +146,7 @@ BAD = [
 
 @pytest.mark.parametrize("start,variable,limit", BAD, ids=[f"{c[1]}-{c[2]}" for c in BAD])
 def test_bad_parameter_is_rejected_with_a_message(obs, start, variable, limit):
-    with pytest.raises(FmuError) as exc:
-        obs.run(start, stop_time=0.1)
-    text = " ".join(exc.value.messages)
-    assert variable in text and limit in text, text
+    assert_start_refused(obs, start, variable, limit)
 
 
 def test_bad_inputs_are_rejected(obs):

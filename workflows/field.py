@@ -143,6 +143,8 @@ def _pooled_pieces(rig: RigData, m: Method, config: Any) -> FieldEstimate:
                               + f": {skipped[longest]}")
     est, weights = m.pooled(results)
     best = max(weights, key=lambda k: weights[k])
+    motor = ("; no tau_surface (no torque sub): tau(t,0) rebuilt from tau_m - J_TD*d(omega_td)/dt"
+             if est.diagnostics.get("torque") == "motor" else "")
     if len(results) == 1:
         how = (f"{_span(rig, best)}" + (f" of {n}" if n > 1 else " (the whole record)"))
     else:
@@ -150,6 +152,7 @@ def _pooled_pieces(rig: RigData, m: Method, config: Any) -> FieldEstimate:
                + ", ".join(f"{_span(rig, k)}: {results[k].mu_k:.4f} from {weights[k]}"
                            for k in results)
                + f"); omega_c from {_span(rig, best)}")
+    how += motor
     replay = max(results, key=lambda k: rig.segments[k].time.size)
     return FieldEstimate(est, sorted(results), how, skipped, replay)
 
@@ -166,7 +169,7 @@ def estimate_rig_data(rig: RigData, name: str, *, ml_model: Any = None,
         When no piece allows an estimate; the message names the piece and the cause.
     """
     m = method(name)
-    cfg = config if config is not None else m.setup(network=ml_model)
+    cfg = config if config is not None else m.setup(network=ml_model, rig_data=True)
     return (_pooled_pieces if m.pool is not None else _longest_piece)(rig, m, cfg)
 
 

@@ -28,7 +28,7 @@ import numpy as np
 
 from harness.record import Record
 
-from ..base import EstimationError, FrictionEstimate
+from ..base import EstimationError, Findings, FrictionEstimate
 from ..checks import Requirements, check_record, well_of
 from ..rdf.uncertainty import mean_variance, symmetric
 from ..regime import torque_oscillation
@@ -39,6 +39,12 @@ SYSTEMATIC = 0.0025
 #: The torque's correlation time in wave travel times (the Bartlett window of the mean's
 #: variance, as the RDF's).
 CORRELATION_TRAVEL_TIMES = 4.0
+#: The rotation stops when the top-drive speed falls below this share of its median [-].
+STOP_SHARE = 0.5
+#: The bit may move this much in the averaging window [m].
+MAX_DEPTH_CHANGE = 1.0
+#: The bit is on bottom within this distance of the hole bottom [m].
+ON_BOTTOM = 1.0
 #: Why mu_s is None.
 SINGLE_FACTOR = ("a single friction factor: the mean rotating torque gives one factor, which "
                  "cannot tell static from kinetic friction")
@@ -88,6 +94,48 @@ def startup_end(time: np.ndarray, omega_td: np.ndarray, settle: float = 10.0) ->
     return float(t[reached[0]]) + settle if reached.size else float(t[-1])
 
 
+def check_one_state(record: Record, sel: np.ndarray) -> None:
+    """Refuse an averaging window that mixes states a single factor cannot stand for: the
+    rotation stopping (the top-drive speed's 1 s median below :data:`STOP_SHARE` of its
+    median), the bit
+    moving by more than :data:`MAX_DEPTH_CHANGE` (a record with depth channels), or the bit
+    on bottom (closer than :data:`ON_BOTTOM` to the hole bottom: the bit's torque is in the
+    mean). Each names where; cut the record into its off-bottom windows (the ``log``
+    command does)."""
+    from scipy.ndimage import median_filter
+
+    t = np.asarray(record.time, dtype=float)[sel]
+    fs = float(record.sample_rate)
+    # the speed's 1 s moving median: the channel's noise is not a stop
+    w = median_filter(np.asarray(record.omega_td, dtype=float),
+                      size=max(1, int(round(fs))), mode="nearest")[sel]
+    level = float(np.median(w))
+    stopped = np.flatnonzero(w < STOP_SHARE * level)
+    if stopped.size > max(1, int(0.01 * w.size)):
+        raise EstimationError(
+            f"the rotation stops in the averaging window (the top-drive speed below "
+            f"{STOP_SHARE:.0%} of its median from t = {t[stopped[0]]:.1f} s): one friction "
+            "factor cannot average a stop into the rotating torque; cut the record into its "
+            "rotating windows")
+    bit = getattr(record, "bit_depth", None)
+    hole = getattr(record, "hole_depth", None)
+    if bit is not None:
+        b = np.asarray(bit, dtype=float)[sel]
+        if float(np.nanmax(b) - np.nanmin(b)) > MAX_DEPTH_CHANGE:
+            raise EstimationError(
+                f"the bit moves by {float(np.nanmax(b) - np.nanmin(b)):.1f} m in the averaging "
+                f"window (at most {MAX_DEPTH_CHANGE:g} m): the torque of one depth is one "
+                "factor; cut the record at one depth")
+        if hole is not None:
+            gap = np.asarray(hole, dtype=float)[sel] - b
+            on = np.flatnonzero(gap <= ON_BOTTOM)
+            if on.size:
+                raise EstimationError(
+                    f"the bit is on bottom in the averaging window from t = {t[on[0]]:.1f} s "
+                    f"(within {ON_BOTTOM:g} m of the hole bottom): the bit's torque is in the "
+                    "mean; the baseline reads off-bottom rotation only")
+
+
 def estimate(record: Record, config: BaselineConfig | None = None) -> FrictionEstimate:
     """The friction factor that makes the soft-string model match the mean rotating torque.
 
@@ -119,6 +167,7 @@ def estimate(record: Record, config: BaselineConfig | None = None) -> FrictionEs
     tau = np.asarray(record.channel(channel), dtype=float)
     start, end = cfg.window or (startup_end(t, w, cfg.settle), float(t[-1]))
     sel = (t >= start) & (t <= end)
+    check_one_state(record, sel)
     if sel.sum() < 2 or not end > start:
         why = ("" if cfg.window else
                f"the record lasts {t[-1] - t[0]:g} s; the baseline needs at least the start-up "
@@ -159,21 +208,31 @@ def estimate(record: Record, config: BaselineConfig | None = None) -> FrictionEs
     sd = math.sqrt(mean_variance(tau - tau_mean, sel, lags)) / coulomb
     interval = symmetric(mu, sd, SYSTEMATIC * mu)
     osc = torque_oscillation(t, tau, start)
-    if not osc.steady:
+    # sustained oscillation is stick-slip; a torsional ring-down after the start decays and
+    # averages out: judged on the window's second half
+    late = torque_oscillation(t, tau, 0.5 * (start + end))
+    found = Findings({"mu_k": float(mu)})
+    if not late.steady:
         # in stick-slip the mean torque is not the kinetic torque: the kinetic torque lies
         # somewhere in the torque's swing, which the mean cannot place (docs/baseline.md)
         lo, hi = (float(np.quantile(tau[sel], q)) for q in (0.05, 0.95))
-        interval = (min(interval[0], (lo - damping) / coulomb),
-                    max(interval[1], (hi - damping) / coulomb))
+        found.withhold("mu_k", (
+            f"the torque keeps oscillating through the window (stick-slip: its largest "
+            f"oscillation over the window's second half is {100 * late.ratio:.0f}% of its "
+            f"mean): the mean torque is not the kinetic torque, "
+            f"which lies anywhere in the swing ({(lo - damping) / coulomb:.3f} to "
+            f"{(hi - damping) / coulomb:.3f} as a factor); the RDF's or the start-up "
+            "estimator's mu_k does not need steady rotation"))
     diagnostics: dict[str, Any] = {
         "window": (float(start), float(end)), "torque": torque, "samples": int(sel.sum()),
         "tau_mean": tau_mean, "omega_td_mean": omega_mean, "damping_torque": damping,
         "coulomb_integral": coulomb, "normal_force_model": well.normal_force_model,
         "torque_oscillation": osc,
-        "interval": ("the mean's standard error and the model's 0.25%" if osc.steady else
-                     "the torque's 5-95% swing in the window: in stick-slip the mean torque is "
-                     "not the kinetic torque"),
+        "interval": "the mean's standard error and the model's 0.25%",
     }
-    return FrictionEstimate(method="baseline", mu_k=float(mu), runtime=_time.perf_counter() - t0,
-                            intervals={"mu_k": interval}, reasons={"mu_s": SINGLE_FACTOR},
+    diagnostics.update(found.unidentified())
+    mu_k = found.returned["mu_k"]
+    return FrictionEstimate(method="baseline", mu_k=mu_k, runtime=_time.perf_counter() - t0,
+                            intervals={"mu_k": interval} if mu_k is not None else {},
+                            reasons={"mu_s": SINGLE_FACTOR, **found.reasons},
                             diagnostics=diagnostics)

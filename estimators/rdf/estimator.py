@@ -71,7 +71,7 @@ from .search import EpsilonModel, OmegaCSearch, SCurve, dichotomy, s_value
 from .signals import NoisePropagation, lowpass, surface_torque_from_motor
 from .uncertainty import Z, dwell_speed, mean_variance, sandwich, symmetric
 
-TORQUE_SOURCES = ("surface", "motor")
+TORQUE_SOURCES = ("surface", "motor", "auto")
 
 
 @dataclass(frozen=True)
@@ -89,7 +89,9 @@ class RdfConfig:
     z : float
         Level of the epsilon test in standard deviations (see :mod:`.search`).
     torque : str
-        ``"surface"``: tau(t, 0) = tau_surface (a torque sub); ``"motor"``: tau(t, 0) =
+        ``"surface"``: tau(t, 0) = tau_surface (a torque sub); ``"auto"``: surface when the
+        record has tau_surface, else motor (``diagnostics["torque"]`` says which);
+        ``"motor"``: tau(t, 0) =
         tau_m - J_TD*d(omega_td)/dt.
     fit_damping : bool
         Estimate k_t with mu_k (bounded NLS) instead of taking the record's k_t.
@@ -437,6 +439,8 @@ def estimate(record: Record, config: RdfConfig | None = None) -> FrictionEstimat
     """
     cfg = config or RdfConfig()
     t_start = _time.perf_counter()
+    if cfg.torque == "auto":
+        cfg = replace(cfg, torque="surface" if record.tau_surface is not None else "motor")
     if cfg.torque == "surface" and record.tau_surface is None:
         raise EstimationError("this record has no tau_surface (torque sub), which Algorithm 2 "
                               "needs; use RdfConfig(torque='motor') to rebuild tau(t,0) from tau_m")
@@ -466,6 +470,7 @@ def estimate(record: Record, config: RdfConfig | None = None) -> FrictionEstimat
     diag = _diagnostics(record, grid, cond, fit, search, curve, window)
     diag["torque_zero"] = torque_zero(record)
     diag["torque_balance"] = balance
+    diag["torque"] = cfg.torque
     diag.update(omega_c_identified=omc.identified, omega_c_interval=omc.interval,
                 omega_c_dwell_speed=omc.dwell_speed, mu_k_sd=mu_k_sd)
     return FrictionEstimate(method="rdf", mu_s=None, mu_k=float(fit.mu_k), omega_c=omega_c,

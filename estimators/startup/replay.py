@@ -40,7 +40,7 @@ from ..noise_level import noise_level
 #: Cut-off of the low-pass applied to the measured speed before it is imposed [Hz].
 SPEED_INPUT_HZ = 0.25
 #: Cut-off of the comparison band [Hz] (at most 0.4 times the sample rate).
-COMPARE_HZ = 1.0
+COMPARE_HZ = 2.5
 #: The head: from the start of the rotation, the acceleration plus this many periods of the
 #: string's first torsional mode.
 HEAD_PERIODS = 1.5

@@ -135,6 +135,23 @@ def rig_flag(name: str, key: str | None, value: str | None) -> str:
     return flag if value is None else f"{flag} {value}"
 
 
+def add_rig_columns(p: argparse.ArgumentParser, channels: str) -> None:
+    """``--column`` and ``--unit`` of the commands that read rig data (``channels``: the
+    channels the command reads, for the help)."""
+    p.add_argument("--column", action="append", default=[], metavar="CHANNEL=HEADER",
+                   help=f"the column of a channel ({channels}); default: the channel's name "
+                        "(repeatable)")
+    p.add_argument("--unit", action="append", default=[], metavar="CHANNEL=UNIT",
+                   help="the unit of a channel (pint: rpm, ft*lbf, kN*m, kft*lbf, ft, ms ...); "
+                        "default: a header's [UNIT], the LAS/Parquet unit, else SI (repeatable)")
+
+
+def rig_columns(args: argparse.Namespace) -> tuple[dict[str, str], dict[str, str]]:
+    """The ``--column`` and ``--unit`` items of a command, checked."""
+    return (parse_assignments(args.column, "--column", "omega_td=TD_RPM", "CHANNEL"),
+            parse_assignments(args.unit, "--unit", "omega_td=rpm", "CHANNEL"))
+
+
 def read_rig(path: Path, well: Any, columns: dict[str, str], units: dict[str, str],
              **kwargs: Any) -> Any:
     """:func:`harness.rig_data.read_rig_segments`, its errors naming this command's flags."""
@@ -147,5 +164,6 @@ def read_rig(path: Path, well: Any, columns: dict[str, str], units: dict[str, st
 
 
 __all__ = ["Command", "estimate_text", "fmu_arg", "model_description", "network_arg",
-           "network_label", "read_record", "read_rig", "rig_flag", "start_values_of",
+           "network_label", "read_record", "read_rig", "rig_columns", "rig_flag",
+           "add_rig_columns", "start_values_of",
            "subcommand"]

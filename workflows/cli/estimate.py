@@ -15,7 +15,8 @@ from harness.rig_data import MAX_BRIDGE
 
 from .args import (CliError, existing_file, finite_float, parse_assignments, positive_float,
                    refuse_unless)
-from .common import estimate_text, network_arg, network_label, read_record, read_rig
+from .common import (add_rig_columns, estimate_text, network_arg, network_label, read_record,
+                     read_rig, rig_columns)
 
 SUMMARY = "estimate the friction factors of rig data or a saved record with one method"
 DESCRIPTION = (
@@ -37,12 +38,7 @@ def add_arguments(e: argparse.ArgumentParser) -> None:
                    help="rig data (.csv, .txt, .tsv, .las, .parquet) or a harness record (.npz)")
     e.add_argument("--well", type=existing_file, metavar="WELL.toml", default=None,
                    help="the well file of rig data: its string, survey, damping, top drive")
-    e.add_argument("--column", action="append", default=[], metavar="CHANNEL=HEADER",
-                   help="the column of a channel (time, omega_td, tau_m, tau_surface); default: "
-                        "the channel's name (repeatable)")
-    e.add_argument("--unit", action="append", default=[], metavar="CHANNEL=UNIT",
-                   help="the unit of a channel (pint: rpm, ft*lbf, kN*m, kft*lbf, ms ...); "
-                        "default: a header's [UNIT], the LAS/Parquet unit, else SI (repeatable)")
+    add_rig_columns(e, "time, omega_td, tau_m, tau_surface")
     e.add_argument("--sample-rate", type=positive_float, default=None, metavar="HZ",
                    help="resample the rig data to this rate (default: its own)")
     e.add_argument("--max-bridge", type=finite_float, default=None, metavar="S",
@@ -148,8 +144,7 @@ def _rig_data(args: argparse.Namespace, network: Path | None) -> int:
     refuse_unless(args.well is not None, f"{args.record} is rig data: give its well with "
                                          "--well WELL.toml (docs/well-file.md)")
     wf = read_well_file(args.well)
-    columns = parse_assignments(args.column, "--column", "omega_td=TD_RPM", "CHANNEL")
-    units = parse_assignments(args.unit, "--unit", "omega_td=rpm", "CHANNEL")
+    columns, units = rig_columns(args)
     rig = read_rig(args.record, wf, columns, units, sample_rate=args.sample_rate,
                    max_bridge=MAX_BRIDGE if args.max_bridge is None else args.max_bridge)
     rig = replace(rig, segments=[_corrected(r, args) for r in rig.segments])

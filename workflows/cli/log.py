@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .args import (add_cluster_options, compute_options, existing_file, parse_assignments,
-                   positive_float, refuse_unless)
+from .args import add_cluster_options, compute_options, existing_file, positive_float, refuse_unless
+from .common import add_rig_columns, rig_columns
 
 SUMMARY = "a friction log from a drilling log: every start-up after a connection, at its depth"
 DESCRIPTION = (
@@ -20,8 +20,9 @@ DESCRIPTION = (
     "DIR/friction_log.csv and .json (one row per window), DIR/friction_log.png (friction\n"
     "against depth, the log's broomstick, the trend) and DIR/fits/ (each start-up's replay).\n"
     "See docs/drilling-log.md. Example:\n"
-    "python -m harness log examples/drilling_log.csv --well examples/example_well.toml\n"
-    "  --column time=Time --out out/log")
+    "python -m harness log examples/drilling_log.csv --well examples/wells/j_shaped.toml\n"
+    "  --column time=Time --column 'bit_depth=Bit Depth' --column 'hole_depth=Hole Depth'\n"
+    "  --column 'omega_td=Surface RPM' --column 'tau_m=TD Torque' --out out/log")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -32,12 +33,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="the drilling log (.csv, .txt, .tsv, .las, .parquet)")
     p.add_argument("--well", type=existing_file, metavar="WELL.toml", required=True,
                    help="the well file: string, survey, damping, top drive")
-    p.add_argument("--column", action="append", default=[], metavar="CHANNEL=HEADER",
-                   help="the column of a channel (time, omega_td, tau_m, tau_surface, bit_depth, "
-                        "hole_depth); default: the channel's name (repeatable)")
-    p.add_argument("--unit", action="append", default=[], metavar="CHANNEL=UNIT",
-                   help="the unit of a channel (pint: rpm, kft*lbf, ft, m ...); default: a "
-                        "header's [UNIT], the LAS/Parquet unit, else SI (repeatable)")
+    add_rig_columns(p, "time, omega_td, tau_m, tau_surface, bit_depth, hole_depth")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (created)")
     p.add_argument("--off-bottom", type=positive_float, default=OFF_BOTTOM_M, metavar="M",
                    help=f"the bit is off bottom more than this above the hole bottom "
@@ -88,8 +84,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     refuse_unless(not out.is_file(), f"--out {out}: is a file; give a folder")
     compute = compute_options(args)
-    columns = parse_assignments(args.column, "--column", "bit_depth=DBTM", "CHANNEL")
-    units = parse_assignments(args.unit, "--unit", "bit_depth=ft", "CHANNEL")
+    columns, units = rig_columns(args)
     wf = read_well_file(args.well)
     cfg = LogConfig(off_bottom=args.off_bottom, bit_depth=args.bit_depth,
                     max_bridge=args.max_bridge)

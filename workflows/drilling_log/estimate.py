@@ -29,9 +29,6 @@ from .windows import LogWindow
 #: The methods that apply to each kind of window, in order.
 BY_KIND: dict[str, tuple[str, ...]] = {"startup": ("startup",), "steady": ("baseline",),
                                        "stickslip": ("rdf",)}
-#: What each method is configured with for a log: a rig logs the top-drive torque only.
-LOG_CONFIGS: dict[str, dict[str, Any]] = {"rdf": {"torque": "motor"},
-                                          "baseline": {"torque": "motor"}}
 
 
 @dataclass
@@ -87,7 +84,7 @@ def window_record(win: LogWindow, wf: WellFile, k_t: float | None = None) -> Rec
 
 
 def _setups(names: Sequence[str]) -> dict[str, ShippedSetup]:
-    return {m: ShippedSetup.make(m, method(m).config(**LOG_CONFIGS.get(m, {}))) for m in names}
+    return {m: ShippedSetup.make(m, method(m).setup(rig_data=True)) for m in names}
 
 
 def _collect(win: LogWindow, docs: dict[str, EstimateDocument], k_t: float,
