@@ -34,7 +34,7 @@ from ..calibration import IntervalCalibration, shipped
 from ..checks import Requirements, check_record, well_of
 from ..noise_level import noise_level
 from .fit import WindowFit, safe_fit
-from .replay import WindowReplay, drive_of
+from .replay import LOW_RATE_HZ, WindowReplay, drive_of
 
 #: Shortest window [s]: the acceleration, the breakaway and enough rotation for the tail.
 MIN_DURATION = 40.0
@@ -51,7 +51,7 @@ MISFIT_LIMIT = 0.2
 CALIBRATION = "startup"
 #: Below this sample rate [Hz] the intervals have calibration entries of their own
 #: (``mu_s@low_rate``, ``mu_k@low_rate``).
-LOW_RATE = 4.0
+LOW_RATE = LOW_RATE_HZ
 LOW_RATE_SUFFIX = "@low_rate"
 REQUIREMENTS = Requirements("the start-up estimator", ("tau_m", "omega_td"),
                             ("omega_c", "k_t", "J_TD"), min_duration=MIN_DURATION)

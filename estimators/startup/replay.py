@@ -42,8 +42,12 @@ SPEED_INPUT_HZ = 0.25
 #: Cut-off of the comparison band [Hz] (at most 0.4 times the sample rate).
 COMPARE_HZ = 2.5
 #: The head: from the start of the rotation, the acceleration plus this many periods of the
-#: string's first torsional mode.
+#: string's first torsional mode; below :data:`LOW_RATE_HZ` more of them (a 1 Hz log samples a
+#: period a few times: 1.5 periods hold about 10 samples; measured on 24 calibration windows
+#: at 1 Hz and 20 dB, mu_s within 10% in 20 of 24 with 5 periods against 17 with 1.5).
 HEAD_PERIODS = 1.5
+HEAD_PERIODS_LOW_RATE = 5.0
+LOW_RATE_HZ = 4.0
 #: The controller replay's communication step [s] (the set-point switches on between samples).
 CONTROLLER_STEP = 0.01
 #: Parameters the controller drive needs.
@@ -126,7 +130,8 @@ class WindowReplay:
         reached = np.flatnonzero(smooth >= 0.9 * self.set_point)
         ramp_end = float(t[reached[0]]) if reached.size else self.t_on
         self.t_start = ramp_end + 1.0 if self.drive == "speed" else 0.0
-        self.head_end = min(ramp_end + HEAD_PERIODS * period, 0.6 * float(t[-1]))
+        periods = HEAD_PERIODS if self.fs >= LOW_RATE_HZ else HEAD_PERIODS_LOW_RATE
+        self.head_end = min(ramp_end + periods * period, 0.6 * float(t[-1]))
         names = ("tau_m", "omega_td") if self.drive == "controller" else ("tau_m",)
         self.channels = {c: Channel(c, lowpass(rec.channel(c), self.cutoff, self.fs),
                                     _band_sigma(rec.channel(c), self.fs, self.cutoff))
