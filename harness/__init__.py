@@ -17,6 +17,8 @@ nothing here imports an estimator or the application. The public API:
   :func:`dask_client`: the client/cluster of a campaign (``harness.cluster``).
 - :func:`read_well_file`, :class:`WellFile`: a well and its string from a TOML well file
   (``harness.well_file``, docs/well-file.md).
+- :class:`WellPrior`, :func:`sample_wells`, :func:`write_well_sample`: random, physically
+  sensible wells as well files (``harness.well_prior``, docs/well-prior.md).
 - :func:`read_rig_data`, :func:`read_rig_segments`, :func:`write_rig_data`: rig data (CSV, LAS,
   Parquet, field units) in and out as records (``harness.rig_data``).
 - ``harness.units``: RPM, GRAVITY and other factors, defined once; pint for user units.
@@ -33,10 +35,13 @@ from .simulation import simulate, simulate_with_truth
 from .rig_data import RigData, RigDataError, read_rig_data, read_rig_segments, write_rig_data
 from .well import Section, Survey, Well
 from .well_file import WellFile, WellFileError, read_well_file
+from .well_prior import DrawnWell, WellPrior
+from .well_prior import sample as sample_wells
+from .well_prior import write_sample as write_well_sample
 
 __all__ = [
     "Block", "Campaign", "CampaignFolder", "CampaignSpec", "CampaignSummary", "Connection",
-    "CoSimulation", "dask_client",
+    "CoSimulation", "dask_client", "DrawnWell", "WellPrior", "sample_wells", "write_well_sample",
     "CosimResult", "FmuBlock", "FmuError", "FmuRunner", "GroundTruth", "NoiseSpec",
     "PassThrough", "RandomSampling", "Record", "RigData", "RigDataError", "Section", "Survey",
     "Well", "WellFile", "WellFileError", "add_noise", "empirical_snr_db", "get_runner",
