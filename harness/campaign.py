@@ -43,6 +43,7 @@ from typing import Any, Callable, Iterable, Protocol, Sequence
 from .campaign_folder import (DOCUMENT_SUFFIX, RECORD_SUFFIX, CampaignFolder, FolderLocked,
                               SpecMismatch, folder_lock)
 from .campaign_spec import F_RAT, CampaignSpec, RandomSampling, RunSpec
+from .campaign_wells import ensure_survey
 from .cluster import (ComputeOptions, ShippedFile, dask_client, installed_assets, local_cluster,
                       worker_assets)
 from .fmu import FmuError, discard_runner, enumeration_items, get_runner
@@ -98,6 +99,7 @@ def _simulation(fmu_path: str, run: RunSpec) -> tuple[Record, GroundTruth]:
     if _LAST_SIMULATION is not None and _LAST_SIMULATION[0] == key:
         return _LAST_SIMULATION[1], _LAST_SIMULATION[2]
     _LAST_SIMULATION = None
+    ensure_survey(run.start_values, run.survey_text)
     rec, truth = simulate_with_truth(run.start_values, run.stop_time, run.sample_rate,
                                      fmu=get_runner(fmu_path), tau_surface=run.tau_surface)
     _LAST_SIMULATION = (key, rec, truth)
@@ -123,7 +125,7 @@ def execute_runs(fmu: str | ShippedFile, runs: Sequence[RunSpec],
         try:
             rec, truth = _simulation(fmu_path, run)
             meta = {"campaign": run.campaign, "run_id": run.id, "index": run.index,
-                    "point": run.point}
+                    "point": run.point, **({"well": run.well} if run.well is not None else {})}
             if process is not None:
                 payload = process(run, replace(rec, meta={**rec.meta, **meta}), truth)
                 results.append(RunResult(run.id, True, payload=payload,

@@ -27,11 +27,12 @@ from .record import atomic_write_bytes, to_json
 from .simulation import sample_step
 from .fmu import EnumerationItems
 from .start_values import check_range, check_start_values
+from .campaign_wells import CampaignWell, CampaignWells, hashed_start_values
 
 #: Sampled pseudo-parameter: the friction ratio f_rat = mu_k / mu_s (mu_k = f_rat * mu_s).
 F_RAT = "f_rat"
 SPEC_KEYS = {
-    "name", "description", "fmu", "well", "fixed", "grid", "random", "seeds", "noise",
+    "name", "description", "fmu", "well", "wells", "fixed", "grid", "random", "seeds", "noise",
     "stop_time", "sample_rate", "tau_surface",
 }
 
@@ -124,6 +125,10 @@ class RunSpec:
     sample_rate: float
     tau_surface: bool
     campaign: str
+    #: The run's well (a campaign over ``wells``): its ``meta`` (record.meta["well"])
+    well: dict[str, Any] | None = None
+    #: ... and its survey's text, which a worker writes if it lacks the file
+    survey_text: str | None = field(default=None, repr=False)
 
     @property
     def simulation_key(self) -> str:
@@ -137,6 +142,7 @@ class RunSpec:
             "start_values": self.start_values, "point": self.point, "seed": self.seed,
             "noise": self.noise.to_dict() if self.noise else None,
             "stop_time": self.stop_time, "sample_rate": self.sample_rate,
+            **({"well": self.well} if self.well is not None else {}),
         }
 
 
@@ -154,6 +160,10 @@ class CampaignSpec:
     well : str or None
         A well file (docs/well-file.md): its start values (string, survey, normal force,
         friction and top drive it gives) under ``fixed``; a relative path as for ``fmu``.
+    wells : CampaignWells or None
+        Many wells instead of one (:mod:`harness.campaign_wells`): well files or draws of the
+        prior of wells; each run takes its well's start values under ``fixed``, and the runs
+        are wells (outer) x points x seeds.
     fixed : dict
         Start values common to every run (SI units); they override the well file's.
     grid : dict
@@ -178,6 +188,7 @@ class CampaignSpec:
     name: str
     fmu: str | None = None
     well: str | None = None
+    wells: CampaignWells | None = None
     fixed: dict[str, StartValue] = field(default_factory=dict)
     grid: dict[str, list[StartValue]] = field(default_factory=dict)
     random: RandomSampling | None = None
@@ -191,6 +202,8 @@ class CampaignSpec:
     def __post_init__(self) -> None:
         if not self.name or any(c in self.name for c in "/\\"):
             raise ValueError(f"name must be non-empty and contain no slash, got {self.name!r}")
+        if self.well is not None and self.wells is not None:
+            raise ValueError("give either well (one well file) or wells, not both")
         if not self.seeds:
             raise ValueError("seeds is empty: give at least one noise seed, e.g. [0]")
         if len(set(self.seeds)) != len(self.seeds):
@@ -223,22 +236,23 @@ class CampaignSpec:
         return [{**g, **r} for g in grid_pts for r in rand_pts]
 
     def runs(self) -> list[RunSpec]:
-        """Every run in order: points (outer) x seeds (inner)."""
+        """Every run in order: wells (outer, with ``wells``) x points x seeds (inner)."""
         pts = self.points()
         seeds: list[int | None] = list(self.seeds) if self.noise is not None else [None]
-        total = len(pts) * len(seeds)
+        wells: list[CampaignWell | None] = list(self.wells.wells()) if self.wells else [None]
+        total = len(wells) * len(pts) * len(seeds)
         width = max(5, len(str(total - 1)))
         out: list[RunSpec] = []
         base = self.well_start_values()
-        for i, (p, s) in enumerate(itertools.product(pts, seeds)):
-            start = {**base, **self.fixed, **p}
+        for i, (w, p, s) in enumerate(itertools.product(wells, pts, seeds)):
+            start = {**(w.start_values if w else base), **self.fixed, **p}
             if F_RAT in p:
                 start.pop("mu_k", None)  # the well file's assumed mu_k gives way to f_rat
             if F_RAT in start:
                 start["mu_k"] = float(start.pop(F_RAT)) * float(start["mu_s"])
             content = {
-                "start_values": start, "point": p, "seed": s,
-                "noise": self.noise.to_dict() if self.noise else None,
+                "start_values": hashed_start_values(start, w) if w else start, "point": p,
+                "seed": s, "noise": self.noise.to_dict() if self.noise else None,
                 "stop_time": self.stop_time, "sample_rate": self.sample_rate,
                 "tau_surface": self.tau_surface,
             }
@@ -247,6 +261,7 @@ class CampaignSpec:
                 index=i, id=f"{i:0{width}d}-{digest}", start_values=start, point=p, seed=s,
                 noise=self.noise, stop_time=self.stop_time, sample_rate=self.sample_rate,
                 tau_surface=self.tau_surface, campaign=self.name,
+                well=w.meta if w else None, survey_text=w.survey_text if w else None,
             ))
         return out
 
@@ -305,6 +320,7 @@ class CampaignSpec:
             "description": self.description,
             "fmu": self.fmu,
             "well": self.well,
+            **({"wells": self.wells.to_dict()} if self.wells is not None else {}),
             "fixed": self.fixed,
             "grid": self.grid,
             "random": self.random.to_dict() if self.random else None,
@@ -332,6 +348,7 @@ class CampaignSpec:
             description=str(data.get("description", "")),
             fmu=data.get("fmu"),
             well=data.get("well"),
+            wells=CampaignWells.from_value(data["wells"]) if "wells" in data else None,
             fixed=dict(data.get("fixed", {})),
             grid={str(k): list(v) if isinstance(v, (list, tuple)) else v
                   for k, v in dict(data.get("grid", {})).items()},
@@ -362,6 +379,9 @@ class CampaignSpec:
             spec.fmu = str((path.parent / spec.fmu).resolve())
         if spec.well is not None and not Path(spec.well).is_absolute():
             spec.well = str((path.parent / spec.well).resolve())
+        if spec.wells is not None:
+            spec.wells = spec.wells.resolved(path.parent)
+            spec.wells.wells()  # wrong well files are refused at load time (a prior drawn)
         spec.well_start_values()  # a wrong well file is refused at load time
         return spec
 
