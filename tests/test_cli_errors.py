@@ -102,6 +102,9 @@ def _cases(f: dict[str, Path]) -> list[tuple[list[str], str]]:
         (["well"], "the following arguments are required: SUBCOMMAND"),
         (["well", "show", "/nonexistent.toml"], "argument WELL.toml: /nonexistent.toml: no such file"),
         (["well", "show", str(f["bad"])], "bad.json: not valid TOML"),
+        (["wells", "sample", "0", "--out", out], "argument N: expected a whole number >= 1, got '0'"),
+        (["well", "sample", "3"], "the following arguments are required: --out"),
+        (["wells", "sample", "3", "--out", out, "--seed", "-1"], "argument --seed: expected a whole number >= 0"),
         (["simulate", "--well", str(f["bad"]), "--out", out], "bad.json: not valid TOML"),
         (["ml-study", "--out", out, "--well", "/nonexistent.toml"], "argument --well: /nonexistent.toml: no such file"),
         # rdf

@@ -42,8 +42,8 @@ def build_parser() -> argparse.ArgumentParser:
     for name, mod in COMMANDS.items():
         mod.add_arguments(subcommand(sub, common, name, mod.run, mod.SUMMARY, mod.DESCRIPTION,
                                      getattr(mod, "EPILOG", None)))
-    well.add_arguments(subcommand(sub, common, "well", None, well.SUMMARY, well.DESCRIPTION),
-                       common)
+    well.add_arguments(subcommand(sub, common, "well", None, well.SUMMARY, well.DESCRIPTION,
+                                  aliases=("wells",)), common)
     return p
 
 

@@ -36,6 +36,11 @@ spec file (JSON, or TOML with the same keys); SI units throughout:
   name         campaign name (required)
   fmu          FMU file (default dist/DrillString.fmu; relative to the spec file)
   well         a well file (docs/well-file.md): its start values under fixed (relative to the spec)
+  wells        many wells instead of one: {"prior": {"n": 300, "seed": 3}} draws them from the
+               prior of wells (docs/well-prior.md; other keys of prior replace its ranges,
+               "dir" says where the drawn files go), or ["a.toml", ...]; each run takes its
+               well's start values (friction and set-point included) under fixed, grid and
+               random; runs are wells x points x seeds
   fixed        start values common to all runs, e.g. {"bitDepth": 2500.0}
   grid         {name: [values, ...]}: full factorial of the lists
   random       {"n": N, "seed": S, "ranges": {name: [low, high]}, "method": "uniform"|"lhs"}

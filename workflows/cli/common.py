@@ -23,11 +23,12 @@ Command = Callable[[argparse.Namespace], int]
 
 
 def subcommand(sub: Any, common: argparse.ArgumentParser, name: str, func: Command | None,
-               summary: str, description: str,
-               epilog: str | None = None) -> argparse.ArgumentParser:
-    """A subcommand's parser with its help, ``--debug`` and ``func``."""
+               summary: str, description: str, epilog: str | None = None,
+               aliases: Sequence[str] = ()) -> argparse.ArgumentParser:
+    """A subcommand's parser with its help, ``--debug`` and ``func`` (also named ``aliases``)."""
     parser = sub.add_parser(name, parents=[common], help=summary, description=description,
-                            epilog=epilog, formatter_class=argparse.RawDescriptionHelpFormatter)
+                            epilog=epilog, formatter_class=argparse.RawDescriptionHelpFormatter,
+                            aliases=list(aliases))
     parser.set_defaults(func=func)
     return parser
 
