@@ -109,6 +109,9 @@ class CampaignWells:
             raise ValueError(f"wells.files = {files!r}: expected a list of well-file paths")
         if "prior" not in value:
             return cls(files=tuple(files))
+        if not isinstance(value["prior"], Mapping):
+            raise ValueError(f"wells.prior = {value['prior']!r}: expected a table "
+                             '{"n": N, "seed": S, ...}')
         prior = dict(value["prior"])
         for key in ("n", "seed"):
             if key in prior and (isinstance(prior[key], bool) or not isinstance(prior[key], int)):

@@ -111,7 +111,8 @@ class WellPrior:
     bha_length, collar_length, hwdp_length : (float, float)
         Lengths [m] of the BHA, the second collar section and the HWDP.
     collar_share, hwdp_share, taper_share : float
-        Share of strings with a second collar section, with HWDP, with two drill-pipe sizes.
+        Share of strings with a second collar section, with HWDP, with two drill-pipe sizes
+        (a string whose BHA allows one size only has one).
     lower_pipe_fraction : (float, float)
         The lower (smaller) drill pipe's share of the drill pipe's length [-].
     pipe_od : (float, float)
@@ -190,6 +191,10 @@ class WellPrior:
         for name in ("collar_share", "hwdp_share", "taper_share", "soft_string_share"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise WellPriorError(f"{name} = {getattr(self, name)!r}: must lie in [0, 1]")
+        if not (self.station_spacing > 0 and self.survey_extension >= 0 and self.deep_from > 0):
+            raise WellPriorError(f"station_spacing = {self.station_spacing!r} m and deep_from = "
+                                 f"{self.deep_from!r} m must be > 0, survey_extension = "
+                                 f"{self.survey_extension!r} >= 0")
         if self.mud_density[1] >= self.density[0]:
             raise WellPriorError(f"mud_density up to {self.mud_density[1]:g} kg/m3 must stay "
                                  f"below the steel's density from {self.density[0]:g} kg/m3")
@@ -202,6 +207,11 @@ class WellPrior:
             raise WellPriorError(f"pipe_od {self.pipe_od} in holds no drill-pipe size "
                                  f"{sorted(DRILL_PIPE)} at least {self.pipe_below_bha:g} in below "
                                  f"the smallest collar ({COLLAR_OD[0]:g} in)")
+        bottom = self.bha_length[1] + self.collar_length[1] + self.hwdp_length[1]
+        if bottom + MIN_LAST_LEG > self.bit_depth[0]:
+            raise WellPriorError(f"bit_depth from {self.bit_depth[0]:g} m leaves less than "
+                                 f"{MIN_LAST_LEG:g} m of drill pipe above the longest BHA, "
+                                 f"collars and HWDP ({bottom:g} m)")
         self._check_geometry_fits()
 
     def _check_geometry_fits(self) -> None:
@@ -263,6 +273,8 @@ class WellPrior:
                 kwargs[key] = (float(value[0]), float(value[1]))
             elif isinstance(default, Mapping):
                 kwargs[key] = {str(k): float(v) for k, v in dict(value).items()}
+            elif isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise WellPriorError(f"{where}.{key} = {value!r}: expected a number")
             else:
                 kwargs[key] = float(value)
         return cls(**kwargs)

@@ -193,11 +193,13 @@ def test_the_friction_ranges_are_ds1s():
 
 
 @pytest.mark.parametrize("change, needle", [
-    ({"bit_depth": (500.0, 6000.0)}, "bit_depth from 500 m: a J well needs"),
+    ({"bit_depth": (800.0, 6000.0)}, "bit_depth from 800 m: a horizontal well needs 790 m"),
     ({"mud_density": (1000.0, 8000.0)}, "mud_density up to 8000 kg/m3 must stay below"),
     ({"shape_shares": {"vertical": 1.0}}, "shape_shares"),
     ({"k_t": (0.2, 0.1)}, "k_t = [0.2, 0.1]: need finite 0 <= low <= high"),
     ({"pipe_od": (7.0, 8.0)}, "pipe_od (7.0, 8.0) in holds no drill-pipe size"),
+    ({"bha_length": (60.0, 800.0)}, "leaves less than 100 m of drill pipe above the longest"),
+    ({"station_spacing": 0.0}, "station_spacing = 0.0 m and deep_from = 3000.0 m must be > 0"),
 ])
 def test_a_prior_that_cannot_give_sensible_wells_is_refused(change, needle):
     with pytest.raises(WellPriorError, match=needle.replace("(", r"\(").replace(")", r"\)")
@@ -205,6 +207,10 @@ def test_a_prior_that_cannot_give_sensible_wells_is_refused(change, needle):
         WellPrior(**change)
     with pytest.raises(WellPriorError, match="unknown key 'bit_dept'"):
         WellPrior.from_dict({"bit_dept": [1000, 2000]})
+    with pytest.raises(WellPriorError, match=r"prior.deep_from = 'deep': expected a number"):
+        WellPrior.from_dict({"deep_from": "deep"})
+    assert WellPrior.from_dict(WellPrior(bit_depth=(1500.0, 2500.0)).to_dict()) == WellPrior(
+        bit_depth=(1500.0, 2500.0))
 
 
 def test_draws_simulate_from_rest_and_turn_with_their_coulomb_torque(drawn):
@@ -287,7 +293,8 @@ def test_a_campaign_over_the_prior_runs_resumes_and_names_runs_by_content(tmp_pa
     (tmp_path / "x").mkdir()
     elsewhere = _spec(tmp_path / "x", {"prior": {"n": 3, "seed": 4}}, noise={"snr_db": 10.0},
                       seeds=[0, 1])
-    assert Path(elsewhere.runs()[0].start_values["surveyFile"]).parent.parent == tmp_path / "default"
+    default_survey = Path(elsewhere.runs()[0].start_values["surveyFile"])
+    assert default_survey.parent.parent == tmp_path / "default"
     assert runs[0].start_values["surveyFile"] != elsewhere.runs()[0].start_values["surveyFile"]
     assert [r.id for r in elsewhere.runs()] == [r.id for r in runs]  # ids by content
     again = harness.CampaignSpec.from_dict(spec.to_dict())
