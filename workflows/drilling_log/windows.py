@@ -42,8 +42,10 @@ MIN_REST_S = 3.0
 LEAD_S = 5.0
 #: The acceleration from rest to rotation takes at most this long [s].
 RAMP_S = 3.0
-#: A window ends where the speed last lies within (1 - this) of its median level [-].
-SPEED_LEVEL = 0.8
+#: A window ends END_MARGIN_S [s] before the speed (1 s median) last lies within this share
+#: of its median level [-].
+SPEED_BAND = 0.05
+END_MARGIN_S = 1.0
 #: Window lengths [s].
 MIN_WINDOW_S = 40.0
 MAX_WINDOW_S = 180.0
@@ -188,18 +190,21 @@ def find_windows(record: Record, piece: int = 0, offset: float = 0.0,
         while startup and i0 < j and not (rest[i0] and off[i0]):
             i0 += 1
         i0, i1 = _still_bit(bit, i0, b, startup)
-        i1 = _steady_end(speed, i0, i1)
+        i1 = _steady_end(speed, i0, i1, fs)
         i1 = min(i1, i0 + int(round(MAX_WINDOW_S * fs)))
         out.append(_window(record, piece, offset, i0, i1, startup, bit))
     return out
 
 
-def _steady_end(speed: np.ndarray, i0: int, i1: int) -> int:
-    """The window's end: before the speed leaves its level for good (a stop, a new set-point:
-    the motor torque then holds the top drive's J*d(omega)/dt)."""
+def _steady_end(speed: np.ndarray, i0: int, i1: int, fs: float) -> int:
+    """The window's end: :data:`END_MARGIN_S` before the speed last lies within
+    :data:`SPEED_BAND` of its level (a stop or a new set-point: the motor torque holds the top
+    drive's J*d(omega)/dt from the first moment the speed starts to change)."""
     level = float(np.median(speed[i0:i1 + 1]))
-    inside = np.flatnonzero(np.abs(speed[i0:i1 + 1] - level) <= (1.0 - SPEED_LEVEL) * level)
-    return i0 + int(inside[-1]) if inside.size else i1
+    inside = np.flatnonzero(np.abs(speed[i0:i1 + 1] - level) <= SPEED_BAND * level)
+    if not inside.size:
+        return i1
+    return max(i0, i0 + int(inside[-1]) - int(round(END_MARGIN_S * fs)))
 
 
 def _still_bit(bit: np.ndarray, i0: int, i1: int, startup: bool) -> tuple[int, int]:
