@@ -31,10 +31,20 @@ from .campaign_wells import CampaignWell, CampaignWells, hashed_start_values
 
 #: Sampled pseudo-parameter: the friction ratio f_rat = mu_k / mu_s (mu_k = f_rat * mu_s).
 F_RAT = "f_rat"
+#: Most runs one campaign may list: its run list takes about 0.5 kB and 20 us per run to
+#: build (0.5 GB and 20 s here at this many), before the first run starts.
+MAX_RUNS = 1_000_000
+#: Bytes a finished run's record file takes per sample and channel (float64).
+BYTES_PER_VALUE = 8
 SPEC_KEYS = {
     "name", "description", "fmu", "well", "wells", "fixed", "grid", "random", "seeds", "noise",
     "stop_time", "sample_rate", "tau_surface",
 }
+
+
+class CampaignSpecError(ValueError):
+    """A campaign spec that cannot be run (too many runs, runs too long for the memory or the
+    disk); the message names the key, the size and the limit."""
 
 
 def _check_f_rat(where: str, low: Any, high: Any) -> None:
@@ -45,6 +55,20 @@ def _check_f_rat(where: str, low: Any, high: Any) -> None:
     if not (0.0 < lo <= hi <= 1.0):
         raise ValueError(f"{where}: f_rat = mu_k/mu_s must lie in (0, 1] (mu_k <= mu_s), "
                          f"got {low!r}" + (f" .. {high!r}" if high != low else ""))
+
+
+def _seed_list(seeds: Any) -> list[int]:
+    """``seeds`` as a list: a count N means 0..N-1 (refused above :data:`MAX_RUNS` before the
+    list is made), a list is kept (its values are checked by :class:`CampaignSpec`)."""
+    if isinstance(seeds, int) and not isinstance(seeds, bool):
+        if seeds > MAX_RUNS:
+            raise CampaignSpecError(f"seeds = {seeds}: a campaign lists at most {MAX_RUNS:.0e} "
+                                    "runs; split it into several campaigns")
+        return list(range(seeds))
+    if not isinstance(seeds, list):
+        raise CampaignSpecError(f"seeds = {seeds!r}: expected a count (75 means 0..74) or a list "
+                                "of whole numbers")
+    return seeds
 
 
 @dataclass(frozen=True)
@@ -225,7 +249,39 @@ class CampaignSpec:
                 raise ValueError("f_rat sets mu_k = f_rat * mu_s: do not also give mu_k")
             if "mu_s" not in varied and "mu_s" not in self.fixed:
                 raise ValueError("f_rat sets mu_k = f_rat * mu_s: give mu_s (fixed, grid or random)")
-        sample_step(self.stop_time, self.sample_rate)
+        try:
+            sample_step(self.stop_time, self.sample_rate)
+        except ValueError as exc:
+            raise CampaignSpecError(f"stop_time and sample_rate: {exc}") from None
+        self._check_count()
+
+    def _check_count(self) -> None:
+        """Refuse more than :data:`MAX_RUNS` runs before any is listed."""
+        sizes = {f"grid.{k}": len(v) for k, v in self.grid.items()}
+        if self.random is not None:
+            sizes["random.n"] = self.random.n
+        sizes["seeds"] = len(self.seeds) if self.noise is not None else 1
+        total = math.prod(sizes.values())
+        if total > MAX_RUNS:
+            parts = " x ".join(f"{v} ({k})" for k, v in sizes.items() if v != 1) or str(total)
+            raise CampaignSpecError(
+                f"the spec makes {total:.3g} runs ({parts}); a campaign lists at most "
+                f"{MAX_RUNS:.0e} (its run list alone takes about 0.5 kB per run): split it "
+                "into several campaigns")
+
+    @property
+    def n_runs(self) -> int:
+        """How many runs :meth:`runs` lists (without listing them)."""
+        n = math.prod(len(v) for v in self.grid.values()) * (self.random.n if self.random else 1)
+        return n * (len(self.seeds) if self.noise is not None else 1)
+
+    def record_bytes(self) -> int:
+        """About how many bytes one finished run's record file takes (the measured channels,
+        the time, the ground truth and, with noise, the noise-free copies)."""
+        samples = round(self.stop_time * self.sample_rate) + 1
+        measured = 3 if self.tau_surface else 2
+        arrays = 1 + measured + 1 + 3 + (measured if self.noise is not None else 0)
+        return samples * arrays * BYTES_PER_VALUE
 
     # ---- the runs -------------------------------------------------------------------------
     def points(self) -> list[dict[str, StartValue]]:
@@ -338,9 +394,7 @@ class CampaignSpec:
             raise ValueError(f"campaign spec: unknown key(s) {sorted(unknown)}; known: {sorted(SPEC_KEYS)}")
         if "name" not in data:
             raise ValueError("campaign spec: 'name' is required")
-        seeds = data.get("seeds", [0])
-        if isinstance(seeds, int) and not isinstance(seeds, bool):
-            seeds = list(range(seeds))  # "seeds": 75 means seeds 0..74
+        seeds = _seed_list(data.get("seeds", [0]))
         rnd = data.get("random")
         noise = data.get("noise")
         return cls(

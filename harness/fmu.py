@@ -37,6 +37,10 @@ DIST = REPO_ROOT / "dist"
 ITEMS_TOOL = "drillstring-friction"
 
 StartValue = float | int | str | bool
+#: Most communication points one run records: 2e7 points of the 7 recorded outputs are about
+#: 1.1 GB, what a machine of 8 GB can hold beside a worker per core; a longer run is refused
+#: before it starts (split it into several records).
+MAX_SAMPLES = 20_000_000
 
 
 def default_fmu(name: str = "DrillString", fmi_version: int = 2) -> Path:
@@ -48,6 +52,15 @@ def default_fmu(name: str = "DrillString", fmi_version: int = 2) -> Path:
     if not path.exists():
         raise FileNotFoundError(f"{path} does not exist: run ./build.sh first")
     return path
+
+
+def check_samples(n: int, what: str) -> None:
+    """Refuse a run of more than :data:`MAX_SAMPLES` communication points (``what`` says
+    whose), before anything is allocated."""
+    if n > MAX_SAMPLES:
+        raise ValueError(f"{what} is {n:.3g} samples; a record holds at most {MAX_SAMPLES:.0e} "
+                         f"(about {MAX_SAMPLES * 7 * 8 / 1e9:.1f} GB of outputs): split the run "
+                         "into shorter records")
 
 
 #: Item name -> value of each enumerated variable of an FMU.
@@ -89,6 +102,26 @@ class FmuError(RuntimeError):
         self.steps_done = steps_done
         detail = "; ".join(self.messages) if self.messages else "no message logged"
         super().__init__(f"{call} failed: {detail}")
+
+
+class FmiVersionError(FmuError):
+    """An FMU of an FMI version the harness does not run (it runs FMI 2.0 only)."""
+
+    def __init__(self, path: str | os.PathLike, version: str):
+        self.call = "fmiVersion"
+        self.messages = []
+        self.steps_done = None
+        fmi2 = DIST / "fmi2" / Path(path).name
+        RuntimeError.__init__(
+            self, f"{path} is an FMI {version} FMU; the harness runs FMI 2.0 FMUs only (fmpy's "
+                  f"FMI 2 co-simulation interface): give the FMI 2.0 build of the same model, "
+                  f"e.g. {fmi2}")
+
+
+def check_fmi2(md: ModelDescription, path: str | os.PathLike) -> None:
+    """Refuse an FMU whose model description is not FMI 2.0 (:class:`FmiVersionError`)."""
+    if not str(md.fmiVersion).startswith("2."):
+        raise FmiVersionError(path, str(md.fmiVersion))
 
 
 @dataclass
@@ -169,6 +202,7 @@ class FmuRunner:
 
     def __init__(self, fmu_path: str | os.PathLike, instance_name: str = "instance"):
         self.fmu_path = Path(fmu_path)
+        check_fmi2(read_model_description(str(self.fmu_path)), self.fmu_path)
         self.unzipdir = extract(str(self.fmu_path))
         self.md: ModelDescription = read_model_description(self.unzipdir)
         self.variables: dict[str, ScalarVariable] = {v.name: v for v in self.md.modelVariables}
@@ -354,6 +388,7 @@ class FmuRunner:
         n = int(round(stop_time / step))
         if n < 1 or abs(n * step - stop_time) > 1e-9 * max(1.0, stop_time):
             raise ValueError(f"stop_time {stop_time} is not a whole number of steps {step}")
+        check_samples(n + 1, f"stop_time {stop_time:g} s at a step of {step:g} s")
         self.start(start_values)
         vrs = [self.vr(name) for name in outputs]
         data = np.empty((n + 1, len(vrs)))

@@ -6,21 +6,29 @@ each call resets it, sets the start values and simulates, as in fmpy's efficient
 
 from __future__ import annotations
 
+import math
 import os
 from typing import Any, Mapping
 
-from .fmu import FmuRunner, InputFunction, StartValue, get_runner
+from .fmu import MAX_SAMPLES, FmuRunner, InputFunction, StartValue, check_samples, get_runner
 from .noise import NoiseSpec, SnrSpec, add_noise
 from .record import MEASURED_CHANNELS, TRUTH_CHANNELS, UNKNOWNS, GroundTruth, Record
 
 FRICTION = ("mu_s", "mu_k", "omega_c")
+__all__ = ["FRICTION", "MAX_SAMPLES", "sample_step", "simulate", "simulate_with_truth",
+           "whole_samples"]
 
 
 def whole_samples(duration: float, sample_rate: float, what: str = "stop_time") -> int:
     """``duration`` [s] in samples at ``sample_rate`` [Hz] (at least one); refused, naming
-    ``what``, unless a whole number."""
-    if not sample_rate > 0:
-        raise ValueError(f"sample_rate must be positive, got {sample_rate}")
+    ``what``, unless a whole number, or when the record would hold more than
+    :data:`~harness.fmu.MAX_SAMPLES` (checked before anything is allocated)."""
+    if not (math.isfinite(sample_rate) and sample_rate > 0):
+        raise ValueError(f"sample_rate must be positive and finite, got {sample_rate}")
+    if not (math.isfinite(duration) and duration > 0):
+        raise ValueError(f"{what} must be positive and finite, got {duration}")
+    check_samples(int(min(duration * sample_rate, 1e300)) + 1,
+                  f"{what} {duration:g} s at {sample_rate:g} Hz")
     n = round(duration * sample_rate)
     if n < 1 or abs(n - duration * sample_rate) > 1e-9 * max(1.0, n):
         raise ValueError(
@@ -30,7 +38,8 @@ def whole_samples(duration: float, sample_rate: float, what: str = "stop_time") 
 
 
 def sample_step(stop_time: float, sample_rate: float) -> float:
-    """Communication step [s] for ``sample_rate`` [Hz]; checks that stop_time is whole samples."""
+    """Communication step [s] for ``sample_rate`` [Hz]; checks that stop_time is whole samples
+    and the record at most :data:`~harness.fmu.MAX_SAMPLES` long."""
     whole_samples(stop_time, sample_rate)
     return 1.0 / sample_rate
 

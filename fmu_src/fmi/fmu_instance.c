@@ -18,6 +18,10 @@
 #include <string.h>
 
 #define MAX_STEP_SIZE 1.0e6      /* [s], so that one call cannot run for days */
+/* Most solver steps one communication step may take: about 2.5 s at the plant's default grid
+ * (1072 nodes, 2.4 ns per node and step), so that no call blocks for minutes; a longer step
+ * within MAX_STEP_SIZE is refused with the step size that fits. */
+#define MAX_SOLVER_STEPS_PER_CALL 1.0e6
 #define MAX_MESSAGE 2048
 /* sizes are printed as %llu: the Windows C runtime (msvcrt) knows no %zu */
 #define ULL(x) ((unsigned long long)(x))
@@ -559,6 +563,13 @@ FmuStatus fmu_do_step(FmuInstance *in, const char *fn, double t, double h)
      * computing k*h) would otherwise drift past the tolerance above */
     const double t_end = t + h;
     const double steps = (t_end - in->t_start) / in->dt;
+    /* checked in double before the counts become longs (32 bits on Windows) */
+    if (steps - (double)in->n_done > MAX_SOLVER_STEPS_PER_CALL)
+        return fmu_fail(in,
+                        "%s: communicationStepSize = %g s needs %.3g solver steps of %g s; one "
+                        "call takes at most %.0f (give steps of at most %g s)",
+                        fn, h, steps - (double)in->n_done, in->dt, MAX_SOLVER_STEPS_PER_CALL,
+                        MAX_SOLVER_STEPS_PER_CALL * in->dt);
     /* a target within 1e-6 of a grid time is on the grid: no interpolation, no extra step */
     long n_target = (long)ceil(steps - 1e-6);
     double frac = steps - (double)(n_target - 1); /* weight of grid time n_target */

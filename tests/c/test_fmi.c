@@ -433,6 +433,16 @@ static void test_step_errors(void)
     st = fmi2DoStep(c, t - 1.0, H, fmi2True);
     check(st == fmi2Error && ctx.n_error > e0, "doStep back in time returns %d (logged)",
           (int)st);
+    /* a step within the declared limit (1e6 s) but of about 1.2e9 solver steps: refused at
+     * once, naming the step and the limit, and the instance steps on from where it was */
+    e0 = ctx.n_error;
+    ctx.errors[0] = '\0';
+    st = fmi2DoStep(c, t, 1.0e6, fmi2True);
+    check(st == fmi2Error && ctx.n_error > e0 && strstr(ctx.errors, "1e+06 s needs") &&
+              strstr(ctx.errors, "one call takes at most 1000000"),
+          "doStep of 1e6 s returns %d at once (logged: %s)", (int)st, ctx.errors);
+    st = fmi2DoStep(c, t, H, fmi2True);
+    check(st == fmi2OK, "after it, a step from the same time returns %d", (int)st);
     fmi2FreeInstance(c);
 
     ctx_clear(&ctx);

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 from estimators.methods import METHODS, method
-from harness.fmu import default_fmu, enumeration_items
+from harness.fmu import check_fmi2, default_fmu, enumeration_items
 from harness.record import Record, RecordFileError, load_record
 from harness.start_values import check_start_values
 from harness.units import RPM
@@ -37,9 +37,11 @@ def model_description(fmu: Path) -> Any:
     from fmpy import read_model_description
 
     try:
-        return read_model_description(str(fmu))
+        md = read_model_description(str(fmu))
     except Exception as exc:  # not a zip, no XML, a broken XML: all mean "not an FMU"
         raise CliError(f"{fmu}: not a readable FMU ({type(exc).__name__}: {exc})") from None
+    check_fmi2(md, fmu)
+    return md
 
 
 def fmu_arg(path: Path | None, name: str = "DrillString") -> Path:
