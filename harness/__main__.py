@@ -20,7 +20,12 @@ def main() -> int:
         print(f"error: the project is not installed (no console script {SCRIPT!r}): run "
               "./build.sh, or pip install -e . in this checkout", file=sys.stderr)
         return 2
-    found[0].load()()
+    try:
+        console = found[0].load()  # imports the command line (a second or two)
+    except KeyboardInterrupt:  # Ctrl-C before the command line runs: nothing was done
+        print("error: interrupted", file=sys.stderr)
+        return 130
+    console()
     return 0
 
 

@@ -31,27 +31,33 @@ batches; runs that share a parameter point (several noise seeds) share one simul
 
 from __future__ import annotations
 
+import _thread
 import itertools
 import math
 import os
+import shutil
+import signal
+import threading
 import time
 import traceback
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Callable, Iterable, Protocol, Sequence
+from typing import Any, Callable, Iterable, Iterator, Protocol, Sequence
 
 from .campaign_folder import (DOCUMENT_SUFFIX, RECORD_SUFFIX, CampaignFolder, FolderLocked,
                               SpecMismatch, folder_lock)
-from .campaign_spec import F_RAT, CampaignSpec, RandomSampling, RunSpec
+from .campaign_spec import F_RAT, CampaignSpec, CampaignSpecError, RandomSampling, RunSpec
 from .campaign_wells import ensure_survey
 from .cluster import (ComputeOptions, ShippedFile, dask_client, installed_assets, local_cluster,
                       worker_assets)
-from .fmu import FmuError, discard_runner, enumeration_items, get_runner
+from .fmu import FmuError, check_fmi2, discard_runner, enumeration_items, get_runner
 from .record import PROJECT_VERSION, GroundTruth, Record
 from .simulation import simulate_with_truth
 
 __all__ = [
-    "F_RAT", "Campaign", "CampaignFolder", "CampaignSpec", "CampaignSummary", "RandomSampling",
+    "F_RAT", "Campaign", "CampaignFolder", "CampaignSpec", "CampaignSpecError", "CampaignSummary",
+    "RandomSampling",
     "FolderLocked", "RunProcessor", "RunResult", "RunSpec", "SpecMismatch", "execute_runs",
     "local_cluster",
     "make_batches", "run_campaign",
@@ -332,7 +338,10 @@ def run_campaign(
     from fmpy import read_model_description
 
     md = read_model_description(str(fmu_path))
+    check_fmi2(md, fmu_path)
     spec.validate(md, enumeration_items(fmu_path, md))
+    if process is None:
+        check_room(spec, Path(out_dir), max_runs)
     with folder_lock(out_dir):
         folder = CampaignFolder(out_dir)
         folder.prepare()
@@ -340,6 +349,25 @@ def run_campaign(
         return _run_in(folder, spec, fmu_path, md.guid, compute, client=client,
                        max_runs=max_runs, on_result=on_result, process=process,
                        seeds_per_batch=seeds_per_batch)
+
+
+def check_room(spec: CampaignSpec, out_dir: Path, max_runs: int | None = None) -> None:
+    """Refuse a campaign whose pending record files would not fit on the disk of ``out_dir``
+    (about :meth:`CampaignSpec.record_bytes` each), before anything is written."""
+    done = len(CampaignFolder(out_dir).done_ids(RECORD_SUFFIX)) if out_dir.is_dir() else 0
+    pending = max(0, spec.n_runs - done)
+    if max_runs is not None:
+        pending = min(pending, max_runs)
+    each = spec.record_bytes()
+    need = pending * each
+    where = next(p for p in (out_dir, *out_dir.resolve().parents) if p.exists())
+    free = shutil.disk_usage(where).free
+    if need > free:
+        raise CampaignSpecError(
+            f"the {pending} runs to do need about {need / 1e9:.3g} GB ({each / 1e6:.3g} MB "
+            f"each: {round(spec.stop_time * spec.sample_rate) + 1} samples), and the disk of "
+            f"{where} has {free / 1e9:.3g} GB free: shorten stop_time, lower sample_rate or "
+            "run fewer (--limit)")
 
 
 def _run_in(folder: CampaignFolder, spec: CampaignSpec, fmu_path: Path, guid: str,
@@ -377,16 +405,17 @@ def _run_in(folder: CampaignFolder, spec: CampaignSpec, fmu_path: Path, guid: st
     n_workers = 0
     lost = ClusterLoss()
     try:
-        if compute.serial:
-            for batch in make_batches(todo, compute.batch_size or 1, seeds_per_batch):
-                for res in execute_runs(str(fmu_path), batch, process):
-                    handle(res)
-        elif todo:
-            n_workers = _run_distributed(
-                todo, str(fmu_path), handle, lost, workers=compute.workers,
-                scheduler=compute.scheduler, client=client, batch_size=compute.batch_size,
-                process=process, seeds_per_batch=seeds_per_batch,
-            )
+        with interrupt_promptly():
+            if compute.serial:
+                for batch in make_batches(todo, compute.batch_size or 1, seeds_per_batch):
+                    for res in execute_runs(str(fmu_path), batch, process):
+                        handle(res)
+            elif todo:
+                n_workers = _run_distributed(
+                    todo, str(fmu_path), handle, lost, workers=compute.workers,
+                    scheduler=compute.scheduler, client=client, batch_size=compute.batch_size,
+                    process=process, seeds_per_batch=seeds_per_batch,
+                )
     finally:
         prog.close()
     elapsed = time.perf_counter() - t0
@@ -396,6 +425,34 @@ def _run_in(folder: CampaignFolder, spec: CampaignSpec, fmu_path: Path, guid: st
     summary.lost_runs, summary.cluster_lost = len(lost.ids), lost.reason
     folder.write_summary(summary.to_dict())
     return summary
+
+
+@contextmanager
+def interrupt_promptly() -> Iterator[None]:
+    """Ctrl-C (SIGINT) ends the ``with`` block within a second, every time: the first one
+    raises KeyboardInterrupt in the main thread as Python's own handler does, and then again
+    every 0.5 s until the block is left, since one raised inside a finaliser or a callback of
+    the libraries below is only printed and lost. Outside the main thread: no change."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    left = threading.Event()
+
+    def again() -> None:
+        while not left.wait(0.5):
+            _thread.interrupt_main()
+
+    def on_sigint(signum: int, frame: Any) -> None:
+        if not any(t.name == "interrupt again" for t in threading.enumerate()):
+            threading.Thread(target=again, name="interrupt again", daemon=True).start()
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, on_sigint)
+    try:
+        yield
+    finally:
+        left.set()
+        signal.signal(signal.SIGINT, previous)
 
 
 @dataclass

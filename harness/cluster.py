@@ -14,6 +14,7 @@ from __future__ import annotations
 import getpass
 import hashlib
 import os
+import sys
 import tempfile
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -23,16 +24,50 @@ from typing import Any, Iterator, Sequence
 from .record import atomic_write_bytes
 
 
+def _quiet_python() -> Path:
+    """The spawned worker processes' interpreter while a local cluster runs: a shell script
+    (in :data:`SHIPPED_DIR`, one per interpreter) that ignores SIGINT and runs this Python."""
+    text = (f"#!/bin/sh\n# written by harness/cluster.py\ntrap '' INT\n"
+            f"exec '{sys.executable}' \"$@\"\n")
+    path = SHIPPED_DIR / f"python-ignoring-sigint-{hashlib.sha256(text.encode()).hexdigest()[:12]}"
+    if not path.is_file() or path.read_text() != text:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_bytes(path, lambda f: f.write(text.encode()))
+        path.chmod(0o755)
+    return path
+
+
+@contextmanager
+def _workers_ignore_sigint() -> Iterator[None]:
+    """While the block runs, processes started by multiprocessing's spawn (dask's worker
+    processes, now or as a restart) ignore SIGINT: the terminal's Ctrl-C reaches the whole
+    process group, and each worker would print a KeyboardInterrupt traceback; they exit with
+    this process instead. A disposition of SIG_IGN survives exec, and Python then installs no
+    KeyboardInterrupt handler of its own."""
+    import multiprocessing.spawn as spawn
+
+    if os.name != "posix":
+        yield
+        return
+    before = spawn.get_executable()
+    spawn.set_executable(str(_quiet_python()))
+    try:
+        yield
+    finally:
+        spawn.set_executable(before)
+
+
 def local_cluster(workers: int | None = None) -> Any:
     """A dask LocalCluster for campaigns: ``workers`` single-threaded worker processes (default
     one per core), no dashboard, and the workers' statistical profiler off (it samples every
     10 ms, costs about 3% of a worker's CPU, and nothing reads it without a dashboard).
-    The cluster's scheduler runs in this process."""
+    The cluster's scheduler runs in this process; its workers ignore SIGINT only while they
+    start (a restart later is :func:`dask_client`'s to protect)."""
     import dask
     from distributed import LocalCluster
 
     n = workers if workers is not None else (os.cpu_count() or 1)
-    with dask.config.set({"distributed.worker.profile.enabled": False}):
+    with dask.config.set({"distributed.worker.profile.enabled": False}), _workers_ignore_sigint():
         # no dashboard; the scheduler's HTTP endpoints on a free port (not 8787, which another
         # cluster on the machine may hold)
         return LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
@@ -59,14 +94,21 @@ def dask_client(workers: int | None = None, scheduler: str | None = None,
         return
     from distributed import Client
 
-    cluster = None if scheduler else local_cluster(workers)
-    own = Client(scheduler) if scheduler else Client(cluster)
-    try:
-        yield own
-    finally:
-        own.close()
-        if cluster is not None:
-            cluster.close()
+    with _workers_ignore_sigint():  # the cluster's workers and their restarts
+        cluster = None if scheduler else local_cluster(workers)
+        own = Client(scheduler) if scheduler else Client(cluster)
+        try:
+            yield own
+        except KeyboardInterrupt:
+            # leave at once: a graceful close waits for the running tasks; the workers
+            # (ignoring SIGINT) exit with this process
+            cluster = own = None
+            raise
+        finally:
+            if own is not None:
+                own.close()
+            if cluster is not None:
+                cluster.close()
 
 
 @dataclass(frozen=True)
@@ -195,11 +237,20 @@ def installed_assets(client: Any, key: str, assets: Any) -> Iterator[str]:
     client.register_plugin(WorkerAssets(key, assets), name=name)
     try:
         yield key
-    finally:
-        try:
-            client.unregister_worker_plugin(name)
-        except Exception:  # the cluster is gone (closed or lost): nothing left to remove
-            pass
+    except KeyboardInterrupt:
+        raise  # leave at once (see dask_client): no call to the scheduler on the way out
+    except BaseException:
+        _unregister(client, name)
+        raise
+    else:
+        _unregister(client, name)
+
+
+def _unregister(client: Any, name: str) -> None:
+    try:
+        client.unregister_worker_plugin(name)
+    except Exception:  # the cluster is gone (closed or lost): nothing left to remove
+        pass
 
 
 def worker_assets(key: str) -> Any:

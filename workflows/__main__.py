@@ -1,7 +1,5 @@
 """``python -m workflows``: the same command line as ``python -m harness``."""
 
-import sys
+from .cli import console
 
-from .cli import main
-
-sys.exit(main())
+console()

@@ -11,11 +11,13 @@ error, 130 interrupted.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import traceback
 from typing import Sequence
 
 from harness.campaign_folder import FolderLocked, SpecMismatch
+from harness.campaign_spec import CampaignSpecError
 from harness.fmu import FmuError
 from harness.record import RecordFileError
 from harness.rig_data import RigDataError
@@ -54,7 +56,7 @@ def _user_errors() -> tuple[type[BaseException], ...]:
     from ..compare import ExperimentMismatch
 
     return (CliError, EstimationError, FmuError, FolderLocked, SpecMismatch, ExperimentMismatch,
-            RecordFileError, WellFileError, RigDataError)
+            RecordFileError, WellFileError, RigDataError, CampaignSpecError)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -81,8 +83,29 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def console() -> None:
-    """The installed console script ``drillstring``."""
-    sys.exit(main())
+    """The installed console script ``drillstring`` (and ``python -m harness``)."""
+    status = main()
+    if status == 130:
+        _leave_now(status)
+    sys.exit(status)
+
+
+def _leave_now(status: int) -> None:
+    """Exit at once after an interrupt: without dask's exit handlers, which wait for the
+    workers and log every one lost. The worker processes (they ignore SIGINT) are killed, then
+    the named semaphores released as a normal exit does (multiprocessing's finalisers), so its
+    resource tracker has no leak to report."""
+    import multiprocessing
+    import multiprocessing.util
+
+    sys.stdout.flush()
+    sys.stderr.flush()
+    try:
+        for child in multiprocessing.active_children():
+            child.kill()
+        multiprocessing.util._run_finalizers(0)  # noqa: SLF001 - what its atexit hook runs
+    finally:
+        os._exit(status)
 
 
 __all__ = ["COMMANDS", "build_parser", "console", "main"]
