@@ -216,7 +216,7 @@ build_model() {
     # sources/: flat, everything an importer needs to compile the binary itself
     cp "${srcs[@]}" "$stage/sources/"
     cp fmu_src/fmi/*.h fmu_src/core/*.h fmu_src/models/*.h "$GEN/${model}_vars.h" \
-        "$GEN/wellb_survey.h" "$stage/sources/"
+        "$GEN/wellb_survey.h" "$GEN/survey_limits.h" "$stage/sources/"
     if [ "$fmi" = fmi3 ]; then
         cp "$md/${model}_buildDescription.xml" "$stage/sources/buildDescription.xml"
     fi
@@ -234,7 +234,8 @@ with zipfile.ZipFile(sys.argv[1], "w", zipfile.ZIP_DEFLATED) as z:
 }
 
 # The variable sources -> C tables (build/gen) and both model descriptions (build/md); Well B's
-# stations -> the C survey table (build/gen/wellb_survey.h).
+# stations -> the C survey table (build/gen/wellb_survey.h), the survey rules ->
+# build/gen/survey_limits.h (from harness/survey_file.py).
 generate() {
     local model
     "$PY" fmu_src/gen_survey.py fmu_src/resources/WellB.csv "$GEN"

@@ -1,38 +1,39 @@
-"""Generate the C table of the built-in Well B survey from its CSV (the one source of the stations).
+"""Generate the C table of the built-in Well B survey from its CSV (the one source of the
+stations), and the survey file's limits from harness/survey_file.py (the one source of the rules).
 
 ``fmu_src/resources/WellB.csv`` is shipped in the FMU's resources and read by the Python side
 (``harness.well``); this writes ``wellb_survey.h`` with the same stations for
-``ds_survey_builtin_wellb`` (fmu_src/core/survey.c), so an empty ``surveyFile`` needs no file.
+``ds_survey_builtin_wellb`` (fmu_src/core/survey.c), so an empty ``surveyFile`` needs no file,
+and ``survey_limits.h`` with the limits and unit words both survey readers apply. The stations
+are read by ``harness/survey_file.py`` itself (loaded by its path: the standard library only).
 
 Usage: python gen_survey.py SURVEY.csv OUT_DIR
 """
 
 from __future__ import annotations
 
+import importlib.util
 import sys
 from pathlib import Path
 
+SURVEY_FILE = Path(__file__).resolve().parent.parent / "harness" / "survey_file.py"
+
+
+def survey_rules():
+    """harness/survey_file.py as a module, without importing the harness package."""
+    spec = importlib.util.spec_from_file_location("survey_file", SURVEY_FILE)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
 
 def read_stations(path: Path) -> list[tuple[float, float, float]]:
-    """Rows (MD [m], inclination [deg], azimuth [deg]); '#' comments and one header line."""
-    rows: list[tuple[float, float, float]] = []
-    for lineno, raw in enumerate(path.read_text().splitlines(), start=1):
-        line = raw.strip()
-        if not line or line.startswith("#"):
-            continue
-        fields = line.replace(",", " ").replace(";", " ").split()
-        try:
-            values = tuple(float(f) for f in fields)
-        except ValueError:
-            if rows:
-                raise SystemExit(f"{path}:{lineno}: expected 3 numbers, got {line!r}")
-            continue  # the header line
-        if len(values) != 3:
-            raise SystemExit(f"{path}:{lineno}: expected 3 numbers, got {line!r}")
-        rows.append(values)  # type: ignore[arg-type]
-    if len(rows) < 2:
-        raise SystemExit(f"{path}: a survey needs at least 2 stations")
-    return rows
+    """Rows (MD [m], inclination [deg], azimuth [deg]), read by the harness's reader."""
+    rules = survey_rules()
+    try:
+        return rules.read_survey(path)
+    except rules.SurveyFileError as exc:
+        raise SystemExit(str(exc)) from None
 
 
 def header(rows: list[tuple[float, float, float]], source: str) -> str:
@@ -54,10 +55,11 @@ def main(argv: list[str]) -> int:
         return 2
     src, out = Path(argv[1]), Path(argv[2])
     out.mkdir(parents=True, exist_ok=True)
-    text = header(read_stations(src), src.name)
-    target = out / "wellb_survey.h"
-    if not target.exists() or target.read_text() != text:
-        target.write_text(text)
+    for name, text in (("wellb_survey.h", header(read_stations(src), src.name)),
+                       ("survey_limits.h", survey_rules().c_header())):
+        target = out / name
+        if not target.exists() or target.read_text() != text:
+            target.write_text(text)
     return 0
 
 

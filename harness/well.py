@@ -37,6 +37,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from .survey_file import INC_MAX, INC_MIN, MD_MIN, read_survey
 from .units import GRAVITY
 
 #: DrillString.fmu's resources folder as package data (harness/resources links to the
@@ -48,6 +49,12 @@ NORMAL_FORCE_MODELS = ("gravity", "softString")
 MAX_MID_SECTIONS = 6
 #: The FMU parameters of one string section: ``<section>.<field>`` (m, m, m, Pa, kg/m^3).
 SECTION_FIELDS = ("length", "od", "id", "G", "rho")
+#: DrillString.fmu's synchronisation step [s], which its solver step divides evenly
+#: (MODEL_SYNC_STEP, fmu_src/models/model_common.h).
+FMU_SYNC_STEP = 0.01
+#: The node counts DrillString.fmu's grid may have (DS_MIN_NODES, DS_MAX_NODES of
+#: fmu_src/core/drillstring.h) and the most solver steps per synchronisation step.
+FMU_MIN_NODES, FMU_MAX_NODES, FMU_MAX_STEPS_PER_SYNC = 16, 400_000, 1_000_000
 
 
 @dataclass(frozen=True)
@@ -166,6 +173,15 @@ class Survey:
             raise ValueError(f"survey {self.source}: values must be finite")
         if np.any(np.diff(md) <= 0):
             raise ValueError(f"survey {self.source}: MD must increase strictly")
+        if md[0] < MD_MIN:
+            raise ValueError(f"survey {self.source}: MD {md[0]:g} m is below the minimum "
+                             f"{MD_MIN:g}")
+        low, high = np.radians(INC_MIN), np.radians(INC_MAX)
+        outside = np.flatnonzero((inc < low - 1e-12) | (inc > high + 1e-12))
+        if outside.size:
+            raise ValueError(f"survey {self.source}: inclination {np.degrees(inc[outside[0]]):g} "
+                             f"deg at MD {md[outside[0]]:g} m is outside [{INC_MIN:g}, "
+                             f"{INC_MAX:g}]")
         object.__setattr__(self, "md", md)
         object.__setattr__(self, "inc", inc)
         object.__setattr__(self, "azi", azi)
@@ -186,26 +202,10 @@ class Survey:
 
     @classmethod
     def from_csv(cls, path: str | os.PathLike) -> "Survey":
-        """Read a survey CSV as the FMU does (``#`` comments, one header line, , ; or blanks)."""
-        rows: list[list[float]] = []
-        header_seen = False
-        text = Path(path).read_text()
-        for lineno, raw in enumerate(text.splitlines(), start=1):
-            line = raw.strip()
-            if not line or line.startswith("#"):
-                continue
-            fields = [f for f in line.replace(",", " ").replace(";", " ").split() if f]
-            try:
-                values = [float(f) for f in fields]
-            except ValueError:
-                if not rows and not header_seen:
-                    header_seen = True
-                    continue
-                raise ValueError(f"surveyFile: '{path}' line {lineno}: expected 3 numbers") from None
-            if len(values) != 3:
-                raise ValueError(f"surveyFile: '{path}' line {lineno}: expected 3 numbers")
-            rows.append(values)
-        return cls.from_stations(rows, str(path))
+        """Read a survey CSV by the FMU's rules and limits (:mod:`harness.survey_file`: ``#``
+        comments, one header line whose units must be m and deg, 3 decimal numbers a line,
+        MD >= 0 and increasing, inclination in [0, 180] deg)."""
+        return cls.from_stations(read_survey(path), str(path))
 
     @classmethod
     def from_name(cls, survey_file: str) -> "Survey":
@@ -478,6 +478,56 @@ class Well:
     def travel_time(self) -> float:
         """Time a wave takes from the surface to the bit, sum of length/c [s]."""
         return float(sum(s.travel_time for s in self.sections))
+
+    def fmu_grid_size(self, n_cells: int) -> tuple[int, float]:
+        """(grid nodes, solver step [s]) of DrillString.fmu's grid for this string at
+        ``nCells`` = ``n_cells``, computed as ``ds_string_create`` does
+        (fmu_src/core/drillstring.c): an even number of solver steps per synchronisation step,
+        about ``n_cells`` per travel time, each section a whole number of steps. The node
+        count is not checked against the FMU's limits (:meth:`fmu_grid` does).
+
+        Raises
+        ------
+        ValueError
+            When the FMU would refuse the string before counting: more than 1e6 solver steps
+            per synchronisation step, a section shorter than half a grid step.
+        """
+        travel = self.travel_time
+        per_sync = max(2, 2 * math.floor(n_cells * FMU_SYNC_STEP / travel / 2.0 + 0.5))
+        if per_sync > FMU_MAX_STEPS_PER_SYNC:
+            raise ValueError(f"nCells = {n_cells} gives more than 1e6 solver steps per "
+                             f"{FMU_SYNC_STEP:g} s for this short string (travel time "
+                             f"{travel:.3g} s)")
+        dt = FMU_SYNC_STEP / per_sync
+        nodes = 1
+        for sec in self.sections:
+            steps = math.floor(sec.length / (sec.c * dt) + 0.5)
+            if steps < 1:
+                raise ValueError(f"{sec.name}.length = {sec.length:g} m is shorter than half a "
+                                 f"grid step ({sec.c * dt / 2:g} m at nCells = {n_cells})")
+            nodes += steps
+        return nodes, dt
+
+    def fmu_grid(self, n_cells: int) -> tuple[int, float]:
+        """:meth:`fmu_grid_size`, refused as DrillString.fmu refuses it when the node count is
+        outside the FMU's limits, naming the section whose wave speed sqrt(G/rho) makes it so.
+
+        Raises
+        ------
+        ValueError
+            As :meth:`fmu_grid_size`, and for a node count outside [FMU_MIN_NODES,
+            FMU_MAX_NODES].
+        """
+        nodes, dt = self.fmu_grid_size(n_cells)
+        if not FMU_MIN_NODES <= nodes <= FMU_MAX_NODES:
+            slow = min(self.sections, key=lambda q: q.c)
+            raise ValueError(
+                f"{slow.name}.G = {slow.G:g} Pa and {slow.name}.rho = {slow.rho:g} kg/m3 give a "
+                f"torsional wave speed sqrt(G/rho) of {slow.c:.3g} m/s and a surface-to-bit "
+                f"travel time of {self.travel_time:.3g} s: DrillString.fmu's grid for it at "
+                f"nCells = {n_cells} would have {nodes:.3g} nodes, outside [{FMU_MIN_NODES}, "
+                f"{FMU_MAX_NODES}] (a shear modulus in Pa? steel's is about 8e10)")
+        return nodes, dt
 
     def section_index(self, md: np.ndarray | float) -> np.ndarray:
         """Index of the section that holds each measured depth (section ends belong below)."""

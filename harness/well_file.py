@@ -196,7 +196,7 @@ def read_well_file(path: str | os.PathLike) -> WellFile:
     """
     p = Path(path).resolve()
     try:
-        doc = tomllib.loads(p.read_text())
+        doc = tomllib.loads(p.read_text(encoding="utf-8-sig"))  # a byte-order mark is fine
     except OSError as exc:
         raise WellFileError(f"{path}: cannot read the well file ({exc.strerror})") from None
     except tomllib.TOMLDecodeError as exc:
@@ -241,6 +241,9 @@ class _Reader:
             raise self.fail(f"{shown}: must be >= 0")
         if var.max is not None and value > var.max:
             raise self.fail(f"{shown}: must be <= {var.max:g} {unit} (the model's limit for "
+                            f"{fmu_name})")
+        if var.min is not None and value < var.min:
+            raise self.fail(f"{shown}: must be >= {var.min:g} {unit} (the model's limit for "
                             f"{fmu_name})")
         return value
 
@@ -310,8 +313,9 @@ class _Reader:
             ki=top["ki"], setpoint_time_constant=top["setpoint_time_constant"],
             set_point=top["set_point"], sections=tuple(sections))
         try:
-            wf.well()
-        except (ValueError, OSError) as exc:  # what the string model itself refuses
+            # what the string model refuses, and the grid DrillString.fmu would refuse to make
+            wf.well().fmu_grid(int(plant_variable("nCells").start or 0))
+        except (ValueError, OSError) as exc:
             raise self.fail(str(exc)) from None
         return wf
 

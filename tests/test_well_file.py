@@ -134,6 +134,11 @@ rho = 7850.0
      "mud_density = 8000 kg/m3 must be below the density of section 'BHA'"),
     (("k_t = 0.1", "k_t = 0.1\nmu_s = 0.2\nmu_k = 0.3"), "friction.mu_k = 0.3 must not exceed friction.mu_s = 0.2"),
     (("name = \"t\"", "name = t"), "not valid TOML"),
+    # the model's limits (issue 28): its grid, and the XML's lower limits as well as upper
+    (("G = 67e9", "G = 1e-3"), "bha.G = 0.001 Pa and bha.rho = 7850 kg/m3 give a torsional "
+                               "wave speed sqrt(G/rho) of 0.000357 m/s"),
+    (("G = 61e9", "G = 1e-3"), "pipe.G = 0.001 Pa and pipe.rho = 7850 kg/m3"),
+    (("bit_depth = 2000.0", "bit_depth = 0.5"), "must be >= 1 m (the model's limit for bitDepth)"),
 ])
 def test_every_mistake_is_one_line_naming_key_value_and_limit(tmp_path, edit, needle):
     text = GOOD.replace(*edit, 1)
@@ -142,6 +147,33 @@ def test_every_mistake_is_one_line_naming_key_value_and_limit(tmp_path, edit, ne
         read_well_file(_write(tmp_path, text))
     msg = str(exc.value)
     assert needle in msg and "\n" not in msg and msg.startswith(str(tmp_path)), msg
+
+
+def test_a_byte_order_mark_is_read_past(tmp_path):
+    """A well file saved with a UTF-8 byte-order mark (Windows editors) is the same file."""
+    plain = read_well_file(_write(tmp_path, GOOD))
+    p = tmp_path / "w.toml"
+    p.write_bytes(b"\xef\xbb\xbf" + GOOD.encode())
+    assert read_well_file(p).start_values() == plain.start_values()
+
+
+def test_a_string_the_fmu_cannot_grid_is_refused_as_the_fmu_refuses_it(tmp_path, runner):
+    """pipe.G = 1e-3 Pa: the well file is refused (a wave speed of 0.36 mm/s); the node count
+    the harness computes for it (Well.fmu_grid_size, which mirrors ds_string_create) is the
+    one DrillString.fmu reports refusing it, and for the good string the one the FMU builds."""
+    from harness.fmu import FmuError
+    from harness.well import Well
+
+    with pytest.raises(WellFileError, match="would have 1.01e"):
+        read_well_file(_write(tmp_path, GOOD.replace("G = 61e9", "G = 1e-3")))
+    start = read_well_file(_write(tmp_path, GOOD)).start_values()
+    soft = {**start, "pipe.G": 1e-3}
+    nodes = Well.from_parameters(soft).fmu_grid_size(1000)[0]
+    with pytest.raises(FmuError, match=f"nCells = 1000 gives {nodes} grid nodes, outside"):
+        runner.start(soft)
+    runner.start(start)
+    calc = runner.calculated_parameters()
+    assert Well.from_parameters(start).fmu_grid(1000) == (calc["nNodes"], calc["solverStep"])
 
 
 def test_a_section_table_instead_of_an_array_is_named(tmp_path):

@@ -1,4 +1,5 @@
 #include "survey.h"
+#include "survey_limits.h"
 #include "wellb_survey.h"
 
 #include <ctype.h>
@@ -44,27 +45,153 @@ int ds_survey_builtin_wellb(DsSurvey *s, const DsAllocator *al, char *err, size_
     return 0;
 }
 
-/* Parse up to 3 comma/space/semicolon separated numbers. Returns how many were read, or -1
- * if a field is not a number. */
-static int parse_row(char *line, double v[3])
+/* The survey file's rules and limits are harness/survey_file.py's (its docstring), written into
+ * survey_limits.h by fmu_src/gen_survey.py; the messages are the same word for word. */
+
+static int is_separator(char c) { return c != '\0' && strchr(DS_SURVEY_SEPARATORS, c) != NULL; }
+
+/* Length of the decimal number at p ([+-]digits[.digits][e[+-]digits], or .digits), 0 if none. */
+static size_t decimal_length(const char *p)
+{
+    const char *q = p;
+    int digits = 0;
+    if (*q == '+' || *q == '-') q++;
+    while (isdigit((unsigned char)*q)) q++, digits++;
+    if (*q == '.') {
+        q++;
+        while (isdigit((unsigned char)*q)) q++, digits++;
+    }
+    if (!digits) return 0;
+    if (*q == 'e' || *q == 'E') {
+        const char *e = q + 1;
+        if (*e == '+' || *e == '-') e++;
+        if (isdigit((unsigned char)*e)) {
+            while (isdigit((unsigned char)*e)) e++;
+            q = e;
+        }
+    }
+    return (size_t)(q - p);
+}
+
+/* The fields of a station line (up to its end or '\n'). Returns how many there are, the first 3
+ * in v; or -1 with the first field that is not a decimal number in *bad, *bad_len. */
+static int parse_row(const char *line, double v[3], const char **bad, int *bad_len)
 {
     int count = 0;
-    char *p = line;
-    while (*p) {
-        while (*p == ' ' || *p == '\t' || *p == ',' || *p == ';' || *p == '\r' || *p == '\n') p++;
-        if (!*p) break;
-        if (count == 3) return -1;
-        char *end = NULL;
-        errno = 0;
-        double x = strtod(p, &end);
-        if (end == p || errno == ERANGE) return -1;
-        if (*end && !(*end == ' ' || *end == '\t' || *end == ',' || *end == ';' || *end == '\r' ||
-                      *end == '\n'))
+    const char *p = line;
+    for (;;) {
+        while (is_separator(*p)) p++;
+        if (*p == '\0' || *p == '\n') break;
+        size_t len = 0;
+        while (p[len] && p[len] != '\n' && !is_separator(p[len])) len++;
+        if (decimal_length(p) != len) {
+            *bad = p;
+            *bad_len = len > 40 ? 40 : (int)len;
             return -1;
-        v[count++] = x;
-        p = end;
+        }
+        if (count < 3) v[count] = strtod(p, NULL); /* overflow gives +-HUGE_VAL: not finite */
+        count++;
+        p += len;
     }
     return count;
+}
+
+static int in_list(const char *word, size_t len, const char *const list[])
+{
+    for (int i = 0; list[i]; i++) {
+        size_t n = strlen(list[i]);
+        if (n != len) continue;
+        size_t k = 0;
+        while (k < n && tolower((unsigned char)word[k]) == tolower((unsigned char)list[i][k])) k++;
+        if (k == n) return 1;
+    }
+    return 0;
+}
+
+/* A header's units (harness.survey_file.header_problem): 0 if they are right, else -1 and the
+ * message in msg. */
+static int header_problem(const char *line, char *msg, size_t n)
+{
+    static const char *const md_units[] = DS_SURVEY_MD_UNITS;
+    static const char *const angle_units[] = DS_SURVEY_ANGLE_UNITS;
+    static const char *const foreign[] = DS_SURVEY_FOREIGN_UNITS;
+    static const char *const what[] = {"MD", "inclination", "azimuth"};
+    int k = 0;
+    for (const char *p = line; *p && k < 3; p++) {
+        if (*p != '[' && *p != '(') continue;
+        const char *close = strpbrk(p + 1, "])");
+        if (!close) continue;
+        const char *a = p + 1, *b = close;
+        while (a < b && (*a == ' ' || *a == '\t')) a++;
+        while (b > a && (b[-1] == ' ' || b[-1] == '\t')) b--;
+        while (b > a && b[-1] == '.') b--;
+        if (!in_list(a, (size_t)(b - a), k == 0 ? md_units : angle_units)) {
+            char unit[48];
+            size_t len = (size_t)(b - a) < sizeof unit - 1 ? (size_t)(b - a) : sizeof unit - 1;
+            for (size_t i = 0; i < len; i++) unit[i] = (char)tolower((unsigned char)a[i]);
+            unit[len] = '\0';
+            snprintf(msg, n, "the header gives %s in '%s'; the survey is read as %s: convert the "
+                     "file", what[k], unit, DS_SURVEY_COLUMNS);
+            return -1;
+        }
+        k++;
+        p = close;
+    }
+    for (const char *p = line; *p;) {
+        if (!isalpha((unsigned char)*p)) {
+            p++;
+            continue;
+        }
+        const char *w = p;
+        while (isalpha((unsigned char)*p)) p++;
+        if (in_list(w, (size_t)(p - w), foreign)) {
+            snprintf(msg, n, "the header names the unit '%.*s'; the survey is read as %s: "
+                     "convert the file", (int)(p - w), w, DS_SURVEY_COLUMNS);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* One station line's rules; 0 if it holds, else -1 with the message in err. */
+static int check_station(const char *p, double v[3], const char *where, char *err,
+                         size_t errlen)
+{
+    const char *bad = NULL;
+    int bad_len = 0;
+    const int k = parse_row(p, v, &bad, &bad_len);
+    if (k < 0) {
+        snprintf(err, errlen, "%s: '%.*s' is not a decimal number (%s; e.g. 1120 or 1.12e3)",
+                 where, bad_len, bad, DS_SURVEY_COLUMNS);
+        return -1;
+    }
+    if (k != 3) {
+        snprintf(err, errlen, "%s: expected 3 numbers (%s), got %d", where, DS_SURVEY_COLUMNS, k);
+        return -1;
+    }
+    for (int j = 0; j < 3; j++) {
+        if (!isfinite(v[j])) {
+            const char *f = p;
+            for (int i = 0; i <= j; i++) { /* the j-th field's text */
+                while (is_separator(*f)) f++;
+                if (i < j) f += decimal_length(f);
+            }
+            snprintf(err, errlen, "%s: value %.*s is not finite", where, (int)decimal_length(f),
+                     f);
+            return -1;
+        }
+    }
+    if (v[0] < DS_SURVEY_MD_MIN) {
+        snprintf(err, errlen, "%s: MD %g m is below the minimum %g", where, v[0],
+                 DS_SURVEY_MD_MIN);
+        return -1;
+    }
+    if (v[1] < DS_SURVEY_INC_MIN || v[1] > DS_SURVEY_INC_MAX) {
+        snprintf(err, errlen, "%s: inclination %g deg is outside [%g, %g]", where, v[1],
+                 DS_SURVEY_INC_MIN, DS_SURVEY_INC_MAX);
+        return -1;
+    }
+    return 0;
 }
 
 int ds_survey_read_csv(DsSurvey *s, const char *path, const DsAllocator *al, char *err,
@@ -78,7 +205,7 @@ int ds_survey_read_csv(DsSurvey *s, const char *path, const DsAllocator *al, cha
     }
     int cap = 64, n = 0, lineno = 0, header_seen = 0;
     double *rows = malloc((size_t)cap * 3 * sizeof(double));
-    char line[512];
+    char line[DS_SURVEY_MAX_LINE + 2], where[600];
     int rc = -1;
     if (!rows) {
         snprintf(err, errlen, "surveyFile: out of memory reading '%s'", path);
@@ -86,57 +213,38 @@ int ds_survey_read_csv(DsSurvey *s, const char *path, const DsAllocator *al, cha
     }
     while (fgets(line, sizeof line, f)) {
         lineno++;
+        snprintf(where, sizeof where, "surveyFile: '%s' line %d", path, lineno);
         size_t len = strlen(line);
         if (len == sizeof line - 1 && line[len - 1] != '\n' && !feof(f)) {
-            snprintf(err, errlen, "surveyFile: '%s' line %d is longer than %d characters", path,
-                     lineno, (int)sizeof line - 2);
+            snprintf(err, errlen, "%s is longer than %d characters", where, DS_SURVEY_MAX_LINE);
             goto done;
         }
         char *p = line;
+        if (lineno == 1 && strncmp(p, "\xEF\xBB\xBF", 3) == 0) p += 3; /* a UTF-8 BOM */
         while (isspace((unsigned char)*p)) p++;
         if (*p == '\0' || *p == '#') continue;
-        double v[3];
-        int k = parse_row(p, v);
-        if (k < 0 || k != 3) {
-            if (n == 0 && k < 0 && !header_seen) { /* one header line before the data */
-                header_seen = 1;
-                continue;
-            }
-            snprintf(err, errlen,
-                     "surveyFile: '%s' line %d: expected 3 numbers (MD m, inclination deg, "
-                     "azimuth deg)",
-                     path, lineno);
-            goto done;
-        }
-        for (int j = 0; j < 3; j++) {
-            if (!isfinite(v[j])) {
-                snprintf(err, errlen, "surveyFile: '%s' line %d: value is not finite", path,
-                         lineno);
+        if (n == 0 && !header_seen && (isalpha((unsigned char)*p) || *p == '"' || *p == '\'')) {
+            header_seen = 1; /* one header line before the data */
+            char msg[400];
+            if (header_problem(p, msg, sizeof msg) != 0) {
+                snprintf(err, errlen, "%s: %s", where, msg);
                 goto done;
             }
+            continue;
         }
-        if (v[0] < 0.0) {
-            snprintf(err, errlen, "surveyFile: '%s' line %d: MD %g m is below the minimum 0", path,
-                     lineno, v[0]);
-            goto done;
-        }
-        if (v[1] < 0.0 || v[1] > 180.0) {
-            snprintf(err, errlen,
-                     "surveyFile: '%s' line %d: inclination %g deg is outside [0, 180]", path,
-                     lineno, v[1]);
-            goto done;
-        }
+        double v[3];
+        if (check_station(p, v, where, err, errlen) != 0) goto done;
         if (n > 0 && !(v[0] > rows[3 * (n - 1)])) {
-            snprintf(err, errlen,
-                     "surveyFile: '%s' line %d: MD %g m does not increase (previous %g m)", path,
-                     lineno, v[0], rows[3 * (n - 1)]);
+            snprintf(err, errlen, "%s: MD %g m does not increase (previous %g m)", where, v[0],
+                     rows[3 * (n - 1)]);
+            goto done;
+        }
+        if (n == DS_SURVEY_MAX_STATIONS) {
+            snprintf(err, errlen, "surveyFile: '%s' has more than %d stations", path,
+                     DS_SURVEY_MAX_STATIONS);
             goto done;
         }
         if (n == cap) {
-            if (cap >= 1000000) {
-                snprintf(err, errlen, "surveyFile: '%s' has more than %d stations", path, cap);
-                goto done;
-            }
             cap *= 2;
             double *grown = realloc(rows, (size_t)cap * 3 * sizeof(double));
             if (!grown) {
