@@ -14,7 +14,12 @@ that names the problem and where it is, a record that
   method's own, e.g. ``omega_c``, ``k_t``, ``J_TD``);
 - was simulated with the bit on bottom (a ``tau_bit`` start value other than 0, or a
   ``tau_bit`` input schedule): every method models the string off bottom, tau = 0 at the bit,
-  and would take the bit torque for side-force friction.
+  and would take the bit torque for side-force friction;
+- cannot be friction on this string (:func:`check_physics`, against the well's own scales):
+  sampled too slowly to see its lowest torsional mode; a channel that does not move; a speed
+  beyond the model's range or the string turning backwards; a torque of the wrong sign, far
+  below the string's own damping torque at its speed, or far above what a friction factor of
+  1 gives (a torque in another unit, negated or swapped channels).
 
 Estimators never fill in missing metadata with defaults (Well B's or any other): a record
 that does not say what the string is cannot be estimated.
@@ -22,6 +27,7 @@ that does not say what the string is cannot be estimated.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Sequence
 
@@ -35,6 +41,18 @@ from .base import EstimationError
 STEP_TOLERANCE = 1e-6
 #: At most this many times are listed in a message.
 LISTED = 3
+#: A channel whose peak-to-peak range is below this share of its largest magnitude does not
+#: move (a held value, a zeroed or disconnected sensor).
+FLAT_SHARE = 1e-9
+#: A mean torque below this share of the string's damping torque at the record's mean speed
+#: cannot be the string's: friction only adds to the damping (mean over a record: the
+#: inertial torque of a stationary oscillation averages out, a start-up's adds to it).
+DAMPING_SHARE = 0.5
+#: A mean torque above this many times the largest the model allows (friction factor 1 over
+#: the whole string, plus the damping and the inertia brought to the mean speed) cannot be.
+CEILING_FACTOR = 1.5
+#: The controlModes whose input is a measured channel, which may then be constant.
+INPUT_CHANNELS = {"torqueInput": "tau_m", "speedInput": "omega_td"}
 
 
 @dataclass(frozen=True)
@@ -165,10 +183,22 @@ def well_of(record: Any, method: str) -> Well:
     bit depth, ID >= OD, a survey that does not reach the bit, an unreadable survey file) is
     an :class:`EstimationError` naming it."""
     try:
-        return Well.from_record(record)
+        well = Well.from_record(record)
+        well.fmu_grid(_n_cells(record))  # a string the model cannot grid is no string
     except (ValueError, OSError) as exc:
         raise EstimationError(f"the record's well/string metadata is not usable by {method}: "
                               f"{exc}") from exc
+    return well
+
+
+def _n_cells(record: Any) -> int:
+    """The record's nCells, else the FMU's default (what a simulation of it would use)."""
+    from harness.model_variables import plant_variable
+
+    try:
+        return int(record.parameter("nCells"))
+    except (KeyError, TypeError, ValueError):
+        return int(plant_variable("nCells").start or 0)
 
 
 def check_off_bottom(record: Any, method: str) -> None:
@@ -183,6 +213,129 @@ def check_off_bottom(record: Any, method: str) -> None:
                               "and would take the bit torque for side-force friction")
 
 
+def _flat(x: np.ndarray) -> bool:
+    return float(np.ptp(x)) <= FLAT_SHARE * float(np.max(np.abs(x)))
+
+
+def _input_channel(record: Any) -> str | None:
+    try:
+        return INPUT_CHANNELS.get(str(record.parameter("controlMode")))
+    except KeyError:
+        return None
+
+
+def check_moving(record: Any, channels: Sequence[str], method: str) -> None:
+    """Refuse a channel that does not move over the whole record (every sample the same
+    value: a zeroed, held or disconnected sensor), unless the record's controlMode made it
+    the input (a constant motor torque under torqueInput, speed under speedInput)."""
+    unit = {"omega_td": "rad/s"}
+    for ch in channels:
+        x = np.asarray(record.channel(ch), dtype=float)
+        if ch != _input_channel(record) and _flat(x):
+            raise EstimationError(
+                f"{ch} does not move: every sample is {x[0]:.6g} {unit.get(ch, 'N.m')} over "
+                f"the whole {record.duration:g} s (a zeroed, held or disconnected channel); "
+                f"{method} reads friction from how it varies")
+
+
+def check_rotation(record: Any, method: str) -> float:
+    """Refuse a top-drive speed beyond the model's range (|omega_td| above its set-point's
+    limit: not a speed in rad/s, a torque channel in its place) or a string that turns
+    backwards or not at all on average; returns the mean speed [rad/s]."""
+    from harness.model_variables import plant_variable
+    from harness.units import RPM
+
+    w = np.asarray(record.omega_td, dtype=float)
+    limit = float(plant_variable("omega_sp").max or math.inf)
+    peak = float(np.max(np.abs(w)))
+    if peak > limit:
+        raise EstimationError(
+            f"omega_td reaches {peak:.4g} rad/s ({peak / RPM:.4g} rpm), beyond the model's "
+            f"{limit:g} rad/s: not a top-drive speed in rad/s (a torque channel in its place? "
+            "another unit?)")
+    mean = float(w.mean())
+    if not mean > 0:
+        raise EstimationError(
+            f"the string does not turn forwards: omega_td averages {mean:.4g} rad/s "
+            f"({mean / RPM:.3g} rpm); {method} takes a string rotating in the positive sense "
+            "(a negated speed channel?)")
+    return mean
+
+
+def torque_scales(record: Any, well: Well, omega: float) -> tuple[float | None, float]:
+    """(the string's damping torque at ``omega`` [N*m], None without ``k_t``; the largest mean
+    torque the model allows [N*m]: friction factor 1 over the whole string (the Coulomb
+    integral), the damping and the inertia brought to the record's final speed)."""
+    def known(name: str) -> float | None:
+        try:
+            return float(record.parameter(name))
+        except KeyError:
+            return None
+
+    k_t = known("k_t")
+    damping = None if k_t is None else k_t * omega * well.damping_integral()
+    inertia = (known("J_TD") or 0.0) + well.damping_integral()
+    gain = max(0.0, float(record.omega_td[-1] - record.omega_td[0]))
+    speed_up = inertia * gain / max(record.duration, 1e-9)
+    return damping, well.coulomb_integral() + (damping or 0.0) + speed_up
+
+
+def check_torque_scale(record: Any, channels: Sequence[str], well: Well, omega: float,
+                       method: str) -> None:
+    """Refuse a torque channel whose mean is negative while the string turns forwards,
+    below :data:`DAMPING_SHARE` of the string's own damping torque at the mean speed (friction
+    only adds to it), or above :data:`CEILING_FACTOR` times the largest the model allows
+    (:func:`torque_scales`)."""
+    from harness.units import RPM
+
+    damping, largest = torque_scales(record, well, omega)
+    speed = f"{omega / RPM:.3g} rpm"
+    for ch in channels:
+        mean = float(np.mean(record.channel(ch)))
+        if mean < 0:
+            raise EstimationError(
+                f"{ch} averages {mean / 1e3:.4g} kN.m while the string turns forwards "
+                f"(omega_td {speed}): friction and damping resist the rotation, so the torque "
+                "has its sign (a negated torque channel?)")
+        if damping is not None and mean < DAMPING_SHARE * damping:
+            raise EstimationError(
+                f"{ch} averages {mean:.4g} N.m, {mean / damping:.2g} of this string's own "
+                f"damping torque at {speed} (k_t*omega*int rho J = {damping:.4g} N.m), which "
+                "friction can only add to: the torque is in another unit (kN.m read as "
+                "ft*lbf is 738x too small) or not this string's")
+        if mean > CEILING_FACTOR * largest:
+            raise EstimationError(
+                f"{ch} averages {mean / 1e3:.4g} kN.m, {mean / largest:.3g} times what a "
+                f"friction factor of 1 gives on this string ({largest / 1e3:.4g} kN.m with "
+                "damping and inertia): the torque is in another unit (N.m read as kN.m?) or "
+                "not this string's")
+
+
+def check_sample_rate(fs: float, well: Well, method: str) -> None:
+    """Refuse a sample rate that cannot see the string's lowest torsional mode (the
+    quarter-wave 1/(4T), T the surface-to-bit travel time; stick-slip is no faster): at most
+    one sample per half period (Nyquist)."""
+    mode = 1.0 / (4.0 * well.travel_time)
+    if not fs > 2.0 * mode:
+        raise EstimationError(
+            f"the record has one sample every {1.0 / fs:.4g} s ({fs:.4g} Hz); the string's "
+            f"lowest torsional mode (stick-slip is no faster) is at 1/(4T) = {mode:.3g} Hz "
+            f"(T = {well.travel_time:.3g} s, the wave's surface-to-bit travel time), which "
+            f"{method} needs more than {2 * mode:.3g} Hz to see (the time in ms read as s?)")
+
+
+def check_physics(record: Any, req: Requirements, fs: float) -> None:
+    """Refuse a record that cannot be friction on its string (the module docstring's last
+    item): the sample rate, channels that do not move, the speed, the torque's sign and
+    scale, in that order."""
+    well = well_of(record, req.method)
+    check_sample_rate(fs, well, req.method)
+    check_moving(record, tuple(dict.fromkeys((*req.channels, "omega_td"))), req.method)
+    omega = check_rotation(record, req.method)
+    torques = [c for c in req.channels if c in ("tau_m", "tau_surface")]
+    check_torque_scale(record, torques, well, omega, req.method)
+
+
 def check_record(record: Any, req: Requirements) -> float:
     """Every check of the module docstring, in that order; returns the sample rate [Hz]."""
     missing = [c for c in req.channels if c not in record.channels]
@@ -195,4 +348,6 @@ def check_record(record: Any, req: Requirements) -> float:
         require_duration(record, req.min_duration, req.method)
     check_parameters(record, req)
     check_off_bottom(record, req.method)
+    if req.well:
+        check_physics(record, req, fs)
     return fs

@@ -42,7 +42,8 @@ def estimate(record: Any, config: Any = None) -> FrictionEstimate:
 
 
 THROWAWAY = Method("throwaway", "throwaway", "returns mu_k without an interval", __name__,
-                   "RdfConfig", ("mu_k",), "short")
+                   "RdfConfig", ("mu_k",), "short",
+                   min_duration="estimators.rdf.estimator:min_duration")
 RdfConfig = methods_module.method("rdf").config_class
 if os.environ.get("CONTRACT_THROWAWAY"):  # test_the_suite_fails_for_a_method_that_breaks_it
     methods_module.METHODS += (THROWAWAY,)
@@ -146,16 +147,76 @@ def test_too_short_names_the_minimum(records, name):
     assert "needs at least" in msg and " s" in msg, msg
 
 
+def _torques(rec: Any, f: Any) -> dict[str, Any]:
+    """Both torque channels through ``f``."""
+    return {"tau_m": f(rec.tau_m), "tau_surface": f(rec.tau_surface)}
+
+
+#: Records that cannot be friction on their string (issue 28), each made from the usable one,
+#: and what the refusal must name.
+IMPOSSIBLE = {
+    "all-zero torque": (lambda r: replace(r, **_torques(r, np.zeros_like)),
+                        "does not move: every sample is 0 N.m"),
+    "torque 738x too small (kN.m read as ft*lbf)": (
+        lambda r: replace(r, **_torques(r, lambda x: x / 737.56)),
+        "of this string's own damping torque"),
+    "torque 1000x too large (N.m read as kN.m)": (
+        lambda r: replace(r, **_torques(r, lambda x: x * 1000.0)),
+        "times what a friction factor of 1 gives on this string"),
+    "flat RPM beside stick-slip torque": (
+        lambda r: replace(r, omega_td=np.full_like(r.omega_td, 2 * np.pi)),
+        "omega_td does not move: every sample is 6.28319 rad/s"),
+    "negated torque": (lambda r: replace(r, **_torques(r, np.negative)),
+                       "while the string turns forwards"),
+    "negated speed": (lambda r: replace(r, omega_td=-r.omega_td),
+                      "the string does not turn forwards"),
+    "speed and motor torque swapped": (
+        lambda r: replace(r, omega_td=r.tau_m.copy(), tau_m=r.omega_td.copy(),
+                          tau_surface=r.omega_td.copy()),
+        "beyond the model's 1000 rad/s: not a top-drive speed"),
+    "0.05 Hz (time in ms read as s)": (
+        lambda r: replace(r, time=r.time * 2000.0, sample_rate=r.sample_rate / 2000.0),
+        "lowest torsional mode (stick-slip is no faster) is at 1/(4T)"),
+}
+
+
+@pytest.mark.parametrize("situation", sorted(IMPOSSIBLE))
+@pytest.mark.parametrize("name", NAMES)
+def test_a_record_that_cannot_be_friction_is_refused_naming_why(records, name, situation):
+    """Every method refuses a record that is impossible on its own string (checked against
+    the well's damping torque, its Coulomb integral, its lowest torsional mode and the model's
+    speed range: estimators/checks.py), naming that, never as noise."""
+    m = methods_module.method(name)
+    make, fragment = IMPOSSIBLE[situation]
+    msg = refusal(m, make(record_for(m, records)))
+    assert fragment in msg and "noise" not in msg, msg
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_minimum_duration_is_what_the_method_refuses_below(records, name):
+    """A method's descriptor gives its shortest record (Method.minimum_duration on the
+    record's well and rate); a record a little shorter is refused naming that minimum."""
+    from harness.well import Well
+
+    m = methods_module.method(name)
+    rec = record_for(m, records)
+    need = m.minimum_duration(Well.from_record(rec), rec.sample_rate)
+    assert 0 < need < rec.duration
+    msg = refusal(m, rec.head(max(need - 1.0, 0.5), measured=True))
+    assert "needs at least" in msg, msg
+
+
 @pytest.mark.parametrize("name", [m.name for m in METHODS if m.domain])
 def test_another_well_is_refused(records, name):
     """A method that knows one well (its descriptor's ``domain``) refuses a record of another:
-    here the same string with the bit 1200 m deeper."""
+    here the same string with the bit 450 m deeper (still within the survey, which ends at
+    3000 m: a bit below it is refused first, as no string at all)."""
     m = methods_module.method(name)
     rec = record_for(m, records)
     deeper = replace(rec, parameters={**rec.parameters,
-                                      "bitDepth": float(rec.parameter("bitDepth")) + 1200.0},
+                                      "bitDepth": float(rec.parameter("bitDepth")) + 450.0},
                      start_values={**rec.start_values, "bitDepth":
-                                   float(rec.parameter("bitDepth")) + 1200.0})
+                                   float(rec.parameter("bitDepth")) + 450.0})
     assert "trained on another well" in refusal(m, deeper)
 
 
