@@ -129,6 +129,11 @@ class Method:
     domain : str
         What the method was trained on, when it knows one well only (a record of another well
         is refused); empty for the model-based methods, which take any well's metadata.
+    min_duration : str
+        ``"module:function"``: ``min_duration(config, well, sample_rate) -> float``, the
+        shortest record [s] the method accepts with this config on this well
+        (:class:`harness.well.Well`) at this rate, read from the same requirements its
+        refusals apply (:meth:`Method.minimum_duration`).
     about : str
         A paragraph for the comparison's report (``str.format`` fields of its config).
     docs : str
@@ -153,12 +158,16 @@ class Method:
     pool: str | None = None
     domain: str = ""
     field_config: Mapping[str, Any] = field(default_factory=dict)
+    min_duration: str = ""
     about: str = ""
     docs: str = ""
 
     def __post_init__(self) -> None:
         if self.record not in RECORD_LENGTHS:
             raise ValueError(f"{self.name}: record must be one of {tuple(RECORD_LENGTHS)}")
+        if not self.min_duration:
+            raise ValueError(f"{self.name}: give min_duration, the function of its shortest "
+                             "record")
 
     # ---- the method's code, imported on first use ----------------------------------------
     def _module(self) -> Any:
@@ -245,6 +254,12 @@ class Method:
         assert self.calibrated is not None, f"{self.name} has no calibrated intervals"
         return Path(_function(self.calibrated.path)(config))
 
+    def minimum_duration(self, well: Any, sample_rate: float, config: Any = None) -> float:
+        """The shortest record [s] this method accepts on ``well`` at ``sample_rate`` [Hz]
+        with ``config`` (None: the defaults)."""
+        cfg = config if config is not None else self.config()
+        return float(_function(self.min_duration)(cfg, well, sample_rate))
+
     def pooled(self, estimates: Mapping[int, FrictionEstimate]
                ) -> tuple[FrictionEstimate, dict[int, int]]:
         """``pool(estimates)`` of the pieces (index -> estimate): the combined estimate and
@@ -315,6 +330,7 @@ METHODS: tuple[Method, ...] = (
               "kinematic_share", "window_start", "interval_scale", "mu_s_unidentified",
               "history"),
         paper=True, assets=(("fmu", "fmu:FrictionObserver"),),
+        min_duration="estimators.observer:min_duration",
         calibrated=calibrated_in("estimators.observer",
                                  "sqrt(s^2 + 0.01^2), s the standard deviation of the adapted "
                                  "history over the averaging window"),
@@ -327,6 +343,7 @@ METHODS: tuple[Method, ...] = (
               "omega_c_interval", "mu_k_sd", "torque"),
         paper=True, table=("mu_s", "mu_k", "omega_c"), pool="estimators.rdf.pool:pool",
         field_config={"torque": "auto"},
+        min_duration="estimators.rdf.estimator:min_duration",
         docs="docs/rdf.md"),
     Method(
         "ml", "machine learning",
@@ -335,6 +352,7 @@ METHODS: tuple[Method, ...] = (
         "estimators.ml.estimator", "MlConfig", ("mu_s", "mu_k"), "short",
         keep=("features", "outside_training_range", "mu_s_unidentified"),
         paper=True, assets=(("model", "network"),), network="model",
+        min_duration="estimators.ml.estimator:min_duration",
         domain="the well (string, survey, normal force, top drive) and depths its network was "
                "trained on",
         calibrated=calibrated_in("estimators.ml.estimator", "1 (a constant width)"),
@@ -350,6 +368,7 @@ METHODS: tuple[Method, ...] = (
                     "observer_given_mu_k": "observer, mu_k given (hybrid's)",
                     "replay_given_mu_k": "start-up replay, mu_k given (hybrid's)"},
         assets=(("observer.fmu", "fmu:FrictionObserver"),),
+        min_duration="estimators.hybrid.estimator:min_duration",
         about=("The **hybrid** (paper VI-D, docs/hybrid.md) gets the long record: mu_k is the "
                "RDF's on its first {short_duration:g} s, fixed into three mu_s sources whose "
                "rows are shown too: a replay of the first 20 s by the plant model under the "
@@ -380,6 +399,7 @@ METHODS: tuple[Method, ...] = (
         "the industry practice: one friction factor from the mean rotating torque",
         "estimators.baseline", "BaselineConfig", ("mu_k",), "short",
         keep=("window", "tau_mean", "normal_force_model", "samples"),
+        min_duration="estimators.baseline.estimator:min_duration",
         about=("The **industry baseline** (docs/baseline.md) gets the short record: one "
                "friction factor from the mean surface torque after the start-up with the "
                "soft-string normal force of the well, returned as mu_k (no mu_s). The plant's "

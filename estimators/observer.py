@@ -346,6 +346,12 @@ def interval_scales(history: Mapping[str, np.ndarray], window_start: float,
             for k in estimates}
 
 
+def min_duration(config: ObserverConfig | None, well: Any, sample_rate: float) -> float:
+    """The shortest record [s] :func:`estimate` accepts (its config's ``min_duration``; the
+    same on every well and at every rate)."""
+    return float((config or ObserverConfig()).min_duration)
+
+
 def estimate(record: Record, config: ObserverConfig | None = None) -> FrictionEstimate:
     """Estimate mu_s and mu_k from a record with the adaptive observer (offline).
 

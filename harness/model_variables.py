@@ -78,4 +78,16 @@ def plant_variable(name: str) -> VariableInfo:
         raise KeyError(f"DrillString.fmu has no variable '{name}'") from None
 
 
-__all__ = ["PLANT_XML", "VariableInfo", "plant_variable", "plant_variables"]
+def plant_start(name: str) -> float | int | str:
+    """DrillString.fmu's declared start value of ``name``, typed (a Real as float, an Integer
+    or Enumeration as int, a String as str): what a simulation that does not set it uses."""
+    var = plant_variable(name)
+    text = var.start or ""
+    if var.type == "Real":
+        return float(text)
+    if var.type in ("Integer", "Enumeration"):
+        return int(text)
+    return text
+
+
+__all__ = ["PLANT_XML", "VariableInfo", "plant_start", "plant_variable", "plant_variables"]

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 from estimators.methods import (HYBRID_ROWS, LONG_RECORD_S, NAMES, PAPER_METHODS, SHORT_RECORD_S,
                                 row_titles, table_rows)
+from harness.well import Well
 
 #: omega_c of every case [rad/s] (14 rpm).
 OMEGA_C = 14.0 * math.pi / 30.0
@@ -89,6 +90,14 @@ PAPER: dict[str, dict[str, dict[str, tuple[float, float] | None]]] = {
           "rdf": {"mu_s": None, "mu_k": (0.287, 0.03)},
           "ml": {"mu_s": (0.463, 0.03), "mu_k": (0.285, 0.02)}},
 }
+
+
+def case_well() -> Well:
+    """The string and survey of every case: Well B with the bit at :data:`CASE_DEPTH`, the
+    FMU's declared start values."""
+    from harness.model_variables import plant_start
+
+    return Well.from_parameters(plant_start)
 
 
 def case(name: str) -> Case:

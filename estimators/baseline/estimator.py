@@ -136,6 +136,13 @@ def check_one_state(record: Record, sel: np.ndarray) -> None:
                     "mean; the baseline reads off-bottom rotation only")
 
 
+def min_duration(config: BaselineConfig | None, well: Any, sample_rate: float) -> float:
+    """The shortest record [s] :func:`estimate` can accept: the settling after the start-up
+    (the start-up itself comes on top; its length shows only in the record) and two samples."""
+    cfg = config or BaselineConfig()
+    return float(cfg.settle) + 2.0 / sample_rate
+
+
 def estimate(record: Record, config: BaselineConfig | None = None) -> FrictionEstimate:
     """The friction factor that makes the soft-string model match the mean rotating torque.
 

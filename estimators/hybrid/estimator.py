@@ -45,6 +45,7 @@ from ..ml.features import FEATURE_DEFINITION
 from ..observer import ObserverConfig
 from ..observer import estimate as observer_estimate
 from ..rdf import estimate as rdf_estimate
+from ..rdf.estimator import min_duration as rdf_min_duration
 from ..regime import torque_oscillation
 from .combine import Candidate, combine
 from .replay import REPLAY_SOURCE, ReplayConfig, replay_candidate
@@ -135,6 +136,12 @@ def ml_candidate(record: Record, mu_k: float, mu_k_interval: tuple[float, float]
     lo, hi = calibration_of(net).interval("mu_s", mu_s)
     spread = 0.5 * abs(float(pred[2] - pred[1]))  # the RDF's mu_k interval carried through
     return Candidate(ML_SOURCE, mu_s, (lo - spread, hi + spread), "", time.perf_counter() - t0)
+
+
+def min_duration(config: HybridConfig | None, well: Any, sample_rate: float) -> float:
+    """The shortest record [s] :func:`estimate` accepts: the RDF's on its first
+    ``short_duration`` seconds (without the RDF's mu_k the hybrid refuses)."""
+    return rdf_min_duration(None, well, sample_rate)
 
 
 def estimate(record: Record, config: HybridConfig | None = None) -> FrictionEstimate:

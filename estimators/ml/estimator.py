@@ -183,6 +183,12 @@ class MlConfig:
     calibration: IntervalCalibration | None = None
 
 
+def min_duration(config: Any, well: Any, sample_rate: float) -> float:
+    """The shortest record [s] :func:`estimate` accepts: what the features need
+    (:data:`REQUIREMENTS`), the same for every network, well and rate."""
+    return float(REQUIREMENTS.min_duration or 0.0)
+
+
 def estimate(record: Any, config: MlConfig | TrainedNetwork | str | os.PathLike | None = None,
              calibration: IntervalCalibration | None = None) -> FrictionEstimate:
     """Estimate mu_s and mu_k of a record from the spectrum of its motor torque.

@@ -64,6 +64,7 @@ from estimators.noise_level import RESOLVED_BANDWIDTH, NoiseLevel, noise_level
 from estimators.sensor import torque_zero
 from harness.record import Record
 from harness.units import RPM
+from harness.well import Well
 
 from .fit import DampingFit, kinetic_fit
 from .march import MarchGrid, MarchResult, friction_derivative, march
@@ -418,6 +419,18 @@ def _mu_k_interval(cfg: RdfConfig, grid: MarchGrid, fit: UpperBoundFit,
     return symmetric(fit.mu_k, sd, cfg.interval_model_error * fit.mu_k), sd
 
 
+def required_samples(cfg: RdfConfig, grid: MarchGrid) -> int:
+    """Samples the RDF needs: what the march consumes at both ends and ``cfg.min_samples``."""
+    return 2 * grid.loss + cfg.min_samples + 1
+
+
+def min_duration(config: RdfConfig | None, well: Well, sample_rate: float) -> float:
+    """The shortest record [s] :func:`estimate` accepts on ``well`` at ``sample_rate`` [Hz]."""
+    cfg = config or RdfConfig()
+    grid = MarchGrid.from_well(well, 1.0 / sample_rate, cfg.half_width)
+    return (required_samples(cfg, grid) - 1) / sample_rate
+
+
 def estimate(record: Record, config: RdfConfig | None = None) -> FrictionEstimate:
     """Estimate mu_k and omega_c from a record (see the module docstring).
 
@@ -449,7 +462,7 @@ def estimate(record: Record, config: RdfConfig | None = None) -> FrictionEstimat
     fs = check_record(record, Requirements("the RDF", channels, needs))
     well = well_of(record, "the RDF")
     grid = MarchGrid.from_well(well, 1.0 / fs, cfg.half_width)
-    require_samples(record, 2 * grid.loss + cfg.min_samples + 1, "the RDF",
+    require_samples(record, required_samples(cfg, grid), "the RDF",
                     f" (the march of this {well.length:.0f} m string consumes {2 * grid.loss} "
                     f"and the fit needs {cfg.min_samples} more)")
     k_t = float(record.parameter("k_t")) if cfg.k_t is None else float(cfg.k_t)

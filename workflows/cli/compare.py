@@ -8,11 +8,12 @@ import sys
 from pathlib import Path
 from typing import Any, Sequence
 
-from estimators.methods import NAMES, PAPER_METHODS, method_help
+from estimators.methods import NAMES, PAPER_METHODS, method, method_help
 
 from .. import cases
 from .args import (add_cluster_options, add_resume_options, compute_options, finite_float,
-                   nonnegative_int, positive_float, positive_int, refuse_unless, whole_steps)
+                   nonnegative_int, output_dir, positive_float, positive_int, refuse_unless,
+                   whole_steps)
 from .common import network_arg
 
 SUMMARY = "the main job: Tables II/III, the three estimators on N noisy runs per case"
@@ -33,7 +34,7 @@ def add_arguments(k: argparse.ArgumentParser) -> None:
                    help=f"a case (repeatable; default: {', '.join(cases.CASES)})")
     k.add_argument("--runs", type=positive_int, default=cases.N_RUNS,
                    help=f"noisy runs per case ({cases.N_RUNS}, the paper's)")
-    k.add_argument("--out", required=True, metavar="DIR",
+    k.add_argument("--out", type=output_dir("compare"), required=True, metavar="DIR",
                    help="output folder (resumed if it exists)")
     add_cluster_options(k, progress="no progress bars")
     k.add_argument("--snr", type=finite_float, default=cases.SNR_DB,
@@ -64,6 +65,25 @@ def _check_compare_args(args: argparse.Namespace, methods: Sequence[str]) -> Non
     whole_steps(args.observer_duration, 1.0 / cases.SAMPLE_RATE, "--observer-duration",
                 "sample step")
     whole_steps(args.duration, 1.0 / cases.SAMPLE_RATE, "--duration", "sample step")
+    _check_record_lengths(args, methods)
+
+
+def _check_record_lengths(args: argparse.Namespace, methods: Sequence[str]) -> None:
+    """Refuse record lengths shorter than what a method needs (its descriptor's
+    ``min_duration`` on the cases' well), before any run: every method below its minimum by
+    name, with the option that sets its record."""
+    well = cases.case_well()
+    short = []
+    for name in methods:
+        m = method(name)
+        flag, given = (("--observer-duration", args.observer_duration) if m.record == "long"
+                       else ("--duration", args.duration))
+        need = m.minimum_duration(well, cases.SAMPLE_RATE)
+        if given < need:
+            short.append(f"{name} needs at least {need:.4g} s ({flag} {given:g})")
+    refuse_unless(not short, "records too short for these methods (each would refuse every "
+                             "record): "
+                             + "; ".join(short))
 
 
 def _say_compare_outcome(res: Any) -> int:
