@@ -8,7 +8,7 @@ from typing import Any
 
 from .. import cases
 from .args import (CliError, add_cluster_options, add_resume_options, compute_options,
-                   existing_file, positive_int, refuse_unless)
+                   existing_file, output_dir, positive_int, refuse_unless)
 
 SUMMARY = "run many simulations from a spec file (grid / random sampling, noise, seeds) on dask"
 DESCRIPTION = (
@@ -71,7 +71,8 @@ example:
 def add_arguments(c: argparse.ArgumentParser) -> None:
     c.add_argument("spec", nargs="?", type=existing_file,
                    help="campaign spec file (.json or .toml)")
-    c.add_argument("--out", metavar="DIR", help="output folder (created; resumed if it exists)")
+    c.add_argument("--out", type=output_dir("campaign"), metavar="DIR",
+                   help="output folder (created; resumed if it exists)")
     add_cluster_options(c)
     c.add_argument("--limit", type=positive_int, default=None, metavar="N",
                    help="run at most N pending runs now (the rest wait for a re-run)")

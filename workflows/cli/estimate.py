@@ -13,8 +13,8 @@ from estimators.methods import NAMES, method, method_help
 from harness.record import Record
 from harness.rig_data import MAX_BRIDGE
 
-from .args import (CliError, existing_file, finite_float, parse_assignments, positive_float,
-                   refuse_unless)
+from .args import (FIGURE_SUFFIXES, CliError, existing_file, finite_float, output_file,
+                   parse_assignments, positive_float, refuse_unless)
 from .common import (add_rig_columns, estimate_text, network_arg, network_label, read_record,
                      read_rig, rig_columns)
 
@@ -44,7 +44,8 @@ def add_arguments(e: argparse.ArgumentParser) -> None:
     e.add_argument("--max-bridge", type=finite_float, default=None, metavar="S",
                    help=f"bridge holes in the rig data up to this long by linear interpolation; "
                         f"longer ones split it ({MAX_BRIDGE:g} s)")
-    e.add_argument("--plot", metavar="PNG", default=None,
+    e.add_argument("--plot", type=output_file(FIGURE_SUFFIXES, "a figure"), metavar="PNG",
+                   default=None,
                    help="replay the well with the estimate, compare with the data, write the "
                         "figure and say how good the fit is")
     e.add_argument("--method", choices=list(NAMES), required=True, help=method_help())

@@ -6,8 +6,8 @@ import argparse
 from pathlib import Path
 
 from .. import cases
-from .args import (compute_options, existing_file, int_at_least, nonnegative_int, positive_float,
-                   positive_int)
+from .args import (compute_options, existing_file, int_at_least, nonnegative_int, output_dir,
+                   positive_float, positive_int)
 
 SUMMARY = "ML estimator: DS1/DS2/TS datasets, NN1/NN2 generalisation study, Tables II/III"
 DESCRIPTION = (
@@ -21,7 +21,8 @@ DESCRIPTION = (
 
 
 def add_arguments(m: argparse.ArgumentParser) -> None:
-    m.add_argument("--out", required=True, metavar="DIR", help="output folder (e.g. out/ml)")
+    m.add_argument("--out", type=output_dir("ml-study"), required=True, metavar="DIR",
+                   help="output folder (e.g. out/ml)")
     m.add_argument("--workers", type=nonnegative_int, default=2, metavar="N",
                    help="dask worker processes for the campaigns (2; 0: serial)")
     m.add_argument("--scale", type=positive_float, default=1.0,

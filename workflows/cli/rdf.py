@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .args import existing_file
+from .args import FIGURE_SUFFIXES, existing_file, output_file
 from .common import estimate_text, read_record
 
 SUMMARY = "recursive dynamics framework estimator (Algorithm 2) on a saved record"
@@ -19,7 +19,8 @@ def add_arguments(r: argparse.ArgumentParser) -> None:
     r.add_argument("--torque", choices=["surface", "motor"], default="surface",
                    help="surface: tau_surface (default); motor: rebuild it from tau_m")
     r.add_argument("--fit-damping", action="store_true", help="fit k_t jointly with mu_k")
-    r.add_argument("--plot", metavar="PNG", help="write the S-versus-bound curve")
+    r.add_argument("--plot", type=output_file(FIGURE_SUFFIXES, "a figure"), metavar="PNG",
+                   help="write the S-versus-bound curve")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -8,8 +8,8 @@ from typing import Any
 
 from .. import cases
 from ..simulate import simulate_to_files
-from .args import (existing_file, finite_float, nonnegative_int, positive_float, refuse_unless,
-                   whole_steps)
+from .args import (existing_file, finite_float, nonnegative_int, output_dir, output_file,
+                   positive_float, refuse_unless, whole_steps)
 from .common import fmu_arg, start_values_of
 
 SUMMARY = "run DrillString.fmu once (Well B, or --well WELL.toml); write a CSV and a PNG"
@@ -27,10 +27,12 @@ def add_arguments(s: argparse.ArgumentParser) -> None:
                    help=f"record length [s] ({cases.SHORT_DURATION:g})")
     s.add_argument("--step", type=positive_float, default=1.0 / cases.SAMPLE_RATE,
                    help=f"communication/sample step [s] ({1.0 / cases.SAMPLE_RATE:g})")
-    s.add_argument("--out", default="out/simulate", help="output folder (out/simulate)")
+    s.add_argument("--out", type=output_dir("simulate"), default="out/simulate",
+                   help="output folder (out/simulate)")
     s.add_argument("--fmu", type=existing_file, default=None,
                    help="FMU file (dist/DrillString.fmu)")
-    s.add_argument("--record", metavar="FILE.npz", default=None,
+    s.add_argument("--record", type=output_file((".npz",), "a record"), metavar="FILE.npz",
+                   default=None,
                    help="also save the run as a Record (what the estimators read)")
     s.add_argument("--snr", type=finite_float, default=None, metavar="DB",
                    help="with --record: measurement noise at this SNR [dB] on every channel")

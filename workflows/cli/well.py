@@ -7,7 +7,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from .args import OneLineParser, existing_file, nonnegative_int, positive_int
+from .args import (OneLineParser, check_output_dir, existing_file, nonnegative_int, output_dir,
+                   positive_int)
 
 SUMMARY = "a well file: what follows from it (well show); random wells (well sample)"
 DESCRIPTION = ("Commands on well files (docs/well-file.md): well show WELL.toml [--out DIR]; "
@@ -34,7 +35,7 @@ def add_arguments(w: argparse.ArgumentParser, common: argparse.ArgumentParser) -
                                  metavar="SUBCOMMAND")
     ws = wsub.add_parser("show", parents=[common], help=SHOW_HELP, description=SHOW_DESCRIPTION)
     ws.add_argument("well_file", type=existing_file, metavar="WELL.toml", help="the well file")
-    ws.add_argument("--out", metavar="DIR", default=None,
+    ws.add_argument("--out", type=output_dir("well show"), metavar="DIR", default=None,
                     help="folder of the figures (out/well/<file name>)")
     ws.set_defaults(func=run_show)
     wp = wsub.add_parser("sample", parents=[common], help=SAMPLE_HELP,
@@ -53,10 +54,10 @@ def run_show(args: argparse.Namespace) -> int:
 
     from ..field import describe_well
 
+    out = args.out or check_output_dir(Path("out") / "well" / args.well_file.stem, "well show")
     wf = read_well_file(args.well_file)
     for line in describe_well(wf):
         print(line)
-    out = Path(args.out) if args.out else Path("out") / "well" / args.well_file.stem
     labels = [s.name for s in reversed(wf.sections)]
     a = plot_well_path(wf.well(), out / "well_path.png", title=wf.name, labels=labels)
     b = plot_normal_force(wf.well(), out / "normal_force.png", labels=labels)
