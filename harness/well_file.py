@@ -50,6 +50,13 @@ POSITIVE = {"bit_depth", "friction.omega_c", "top_drive.J", "length", "od", "G",
             "normal_force.mud_density"}
 #: At most this many sections: the bottom one (bha), six in between, the drill pipe on top.
 MAX_SECTIONS = MAX_MID_SECTIONS + 2
+#: What a drill string's material can be, per section key: (low, high, SI unit, examples).
+#: The model takes any positive value; a well file describes a real string, and a value
+#: outside these is a unit mistake (a bare number is SI: G = 67 is 67 Pa, not 67 GPa).
+MATERIAL = {"G": (1e9, 5e11, "Pa", "steel 8e10 Pa, aluminium 2.7e10 Pa, titanium 4.4e10 Pa",
+                  "67 GPa"),
+            "rho": (1000.0, 25000.0, "kg/m3", "steel 7850, aluminium 2700, titanium 4500",
+                    "7.85 g/cm^3")}
 
 
 class WellFileError(ValueError):
@@ -233,6 +240,7 @@ class _Reader:
         except ValueError as exc:
             raise self.fail(str(exc)) from None
         shown = f"{where} = {raw!r}" + (f" ({value:g} {unit})" if isinstance(raw, str) else "")
+        unit = "" if unit == "1" else f" {unit}"  # a friction factor has none
         if not math.isfinite(value):
             raise self.fail(f"{shown}: must be finite")
         if rule == "positive" and not value > 0:
@@ -240,12 +248,22 @@ class _Reader:
         if rule == "non-negative" and value < 0:
             raise self.fail(f"{shown}: must be >= 0")
         if var.max is not None and value > var.max:
-            raise self.fail(f"{shown}: must be <= {var.max:g} {unit} (the model's limit for "
+            raise self.fail(f"{shown}: must be <= {var.max:g}{unit} (the model's limit for "
                             f"{fmu_name})")
         if var.min is not None and value < var.min:
-            raise self.fail(f"{shown}: must be >= {var.min:g} {unit} (the model's limit for "
+            raise self.fail(f"{shown}: must be >= {var.min:g}{unit} (the model's limit for "
                             f"{fmu_name})")
         return value
+
+    def material(self, key: str, value: float, raw: Any, where: str) -> None:
+        """Refuse a material property no drill string has (:data:`MATERIAL`)."""
+        if key not in MATERIAL:
+            return
+        low, high, unit, examples, written = MATERIAL[key]
+        if not low <= value <= high:
+            raise self.fail(f"{where} = {raw!r} ({value:g} {unit}): no drill-string material has "
+                            f"a {key} outside [{low:g}, {high:g}] {unit} ({examples}); a bare "
+                            f"number is {unit}, a string may give the unit (\"{written}\")")
 
     def text(self, raw: Any, where: str) -> str:
         if not isinstance(raw, str) or not raw.strip():
@@ -349,6 +367,7 @@ class _Reader:
                     raise self.fail(f"missing key '{where}{key}' (section '{label}')")
                 values[key] = self.number(s[key], f"{where}{key}", f"{fmu}.{key}",
                                           "positive" if key in POSITIVE else "non-negative")
+                self.material(key, values[key], s[key], f"{where}{key}")
             if values["id"] >= values["od"]:
                 raise self.fail(f"{where}id = {values['id']:g} m must be below {where}od = "
                                 f"{values['od']:g} m (section '{label}')")

@@ -135,9 +135,12 @@ rho = 7850.0
     (("k_t = 0.1", "k_t = 0.1\nmu_s = 0.2\nmu_k = 0.3"), "friction.mu_k = 0.3 must not exceed friction.mu_s = 0.2"),
     (("name = \"t\"", "name = t"), "not valid TOML"),
     # the model's limits (issue 28): its grid, and the XML's lower limits as well as upper
-    (("G = 67e9", "G = 1e-3"), "bha.G = 0.001 Pa and bha.rho = 7850 kg/m3 give a torsional "
-                               "wave speed sqrt(G/rho) of 0.000357 m/s"),
-    (("G = 61e9", "G = 1e-3"), "pipe.G = 0.001 Pa and pipe.rho = 7850 kg/m3"),
+    (("G = 67e9", "G = 1e-3"), "section[1].G = 0.001 (0.001 Pa): no drill-string material has "
+                               "a G outside [1e+09, 5e+11] Pa"),
+    (("G = 61e9", "G = 67"), "section[2].G = 67 (67 Pa): no drill-string material"),
+    (("rho = 7850.0", "rho = 7.85"), "section[1].rho = 7.85 (7.85 kg/m3): no drill-string"),
+    (("length = 200.0", "length = 0.01"), "bha.length = 0.01 m is shorter than half a grid "
+                                          "step (1.04338 m at nCells = 1000)"),
     (("bit_depth = 2000.0", "bit_depth = 0.5"), "must be >= 1 m (the model's limit for bitDepth)"),
 ])
 def test_every_mistake_is_one_line_naming_key_value_and_limit(tmp_path, edit, needle):
@@ -157,20 +160,20 @@ def test_a_byte_order_mark_is_read_past(tmp_path):
     assert read_well_file(p).start_values() == plain.start_values()
 
 
-def test_a_string_the_fmu_cannot_grid_is_refused_as_the_fmu_refuses_it(tmp_path, runner):
-    """pipe.G = 1e-3 Pa: the well file is refused (a wave speed of 0.36 mm/s); the node count
-    the harness computes for it (Well.fmu_grid_size, which mirrors ds_string_create) is the
-    one DrillString.fmu reports refusing it, and for the good string the one the FMU builds."""
+def test_the_fmu_grid_is_counted_as_the_fmu_counts_it(tmp_path, runner):
+    """Well.fmu_grid_size mirrors ds_string_create: for pipe.G = 1e-3 Pa (a wave speed of
+    0.36 mm/s) it gives the node count DrillString.fmu reports when it refuses the string, and
+    for the good string the grid the FMU builds (nodes and solver step)."""
     from harness.fmu import FmuError
     from harness.well import Well
 
-    with pytest.raises(WellFileError, match="would have 1.01e"):
-        read_well_file(_write(tmp_path, GOOD.replace("G = 61e9", "G = 1e-3")))
     start = read_well_file(_write(tmp_path, GOOD)).start_values()
     soft = {**start, "pipe.G": 1e-3}
     nodes = Well.from_parameters(soft).fmu_grid_size(1000)[0]
     with pytest.raises(FmuError, match=f"nCells = 1000 gives {nodes} grid nodes, outside"):
         runner.start(soft)
+    with pytest.raises(ValueError, match="would have 1.01e"):
+        Well.from_parameters(soft).fmu_grid(1000)
     runner.start(start)
     calc = runner.calculated_parameters()
     assert Well.from_parameters(start).fmu_grid(1000) == (calc["nNodes"], calc["solverStep"])

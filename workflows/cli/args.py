@@ -152,7 +152,7 @@ def output_dir(kind: str) -> Callable[[str], Path]:
         _writable_place(p, text)
         found = folder_kind(p) if p.is_dir() else None
         if found is not None and found[0] != kind:
-            _refuse(f"{text} is a {found[0]} folder (it holds {found[1]}): {kind} needs a "
+            _refuse(f"{text} holds the output of {found[0]} ({found[1]}): {kind} needs a "
                     "folder of its own; give another")
         if found is None and kind in WHOLE_FOLDER_KINDS and p.is_dir() and any(p.iterdir()):
             shown = ", ".join(sorted(x.name for x in p.iterdir())[:3])
@@ -173,7 +173,7 @@ def output_file(suffixes: Sequence[str], what: str) -> Callable[[str], Path]:
         p = Path(text)
         example = f"{p.name or 'out'}{suffixes[0]}"
         if p.is_dir() or text.endswith(("/", os.sep)):
-            _refuse(f"{text} is a folder: give the {what} file's name, e.g. "
+            _refuse(f"{text} is a folder: give the name of the file to write ({what}), e.g. "
                     f"{Path(text) / ('out' + suffixes[0])}")
         if p.suffix.lower() not in suffixes:
             _refuse(f"{text}: {what} is written as {' or '.join(suffixes)}; name it e.g. "

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from estimators.methods import NAMES, PAPER_METHODS, method, method_help
+from harness.campaign_spec import MAX_RUNS
 
 from .. import cases
 from .args import (add_cluster_options, add_resume_options, compute_options, finite_float,
@@ -56,6 +57,8 @@ def add_arguments(k: argparse.ArgumentParser) -> None:
 
 
 def _check_compare_args(args: argparse.Namespace, methods: Sequence[str]) -> None:
+    refuse_unless(args.runs <= MAX_RUNS, f"--runs {args.runs}: a campaign lists at most "
+                                         f"{MAX_RUNS:.0e} runs (one per noise seed of a case)")
     refuse_unless(len(set(methods)) == len(methods), f"--method: each once, got {list(methods)}")
     refuse_unless(len(set(args.case or ())) == len(args.case or ()),
                   f"--case: each once, got {args.case}")

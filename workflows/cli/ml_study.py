@@ -6,8 +6,10 @@ import argparse
 from pathlib import Path
 
 from .. import cases
+from harness.campaign_spec import MAX_RUNS
+
 from .args import (compute_options, existing_file, int_at_least, nonnegative_int, output_dir,
-                   positive_float, positive_int)
+                   positive_float, positive_int, refuse_unless)
 
 SUMMARY = "ML estimator: DS1/DS2/TS datasets, NN1/NN2 generalisation study, Tables II/III"
 DESCRIPTION = (
@@ -50,6 +52,14 @@ def run(args: argparse.Namespace) -> int:
 
     from ..ml_study import StudyConfig, run_study
 
+    refuse_unless(args.case_runs <= MAX_RUNS, f"--case-runs {args.case_runs}: a campaign lists "
+                                              f"at most {MAX_RUNS:.0e} runs")
+    from ..ml_study import dataset_specs
+
+    largest = max(dataset_specs(args.scale).values(), key=lambda d: d.n)
+    refuse_unless(largest.n <= MAX_RUNS, f"--scale {args.scale:g} makes dataset {largest.name} "
+                                         f"of {largest.n:.3g} points; a campaign lists at most "
+                                         f"{MAX_RUNS:.0e} runs")
     cfg = StudyConfig(
         out=Path(args.out), compute=compute_options(args), scale=args.scale, k=args.folds,
         config=TrainConfig(lr=args.lr, steps=args.steps, seed=args.seed),
