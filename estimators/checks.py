@@ -233,7 +233,7 @@ def check_moving(record: Any, channels: Sequence[str], method: str) -> None:
         x = np.asarray(record.channel(ch), dtype=float)
         if ch != _input_channel(record) and _flat(x):
             raise EstimationError(
-                f"{ch} does not move: every sample is {x[0]:.6g} {unit.get(ch, 'N.m')} over "
+                f"{ch} does not move (flat): every sample is {x[0]:.6g} {unit.get(ch, 'N.m')} over "
                 f"the whole {record.duration:g} s (a zeroed, held or disconnected channel); "
                 f"{method} reads friction from how it varies")
 
@@ -254,6 +254,9 @@ def check_rotation(record: Any, method: str) -> float:
             f"{limit:g} rad/s: not a top-drive speed in rad/s (a torque channel in its place? "
             "another unit?)")
     mean = float(w.mean())
+    if not np.any(w):
+        raise EstimationError(f"the string does not rotate: omega_td is 0 rad/s throughout the "
+                              f"{record.duration:g} s; {method} needs it turning")
     if not mean > 0:
         raise EstimationError(
             f"the string does not turn forwards: omega_td averages {mean:.4g} rad/s "
@@ -326,12 +329,12 @@ def check_sample_rate(fs: float, well: Well, method: str) -> None:
 
 def check_physics(record: Any, req: Requirements, fs: float) -> None:
     """Refuse a record that cannot be friction on its string (the module docstring's last
-    item): the sample rate, channels that do not move, the speed, the torque's sign and
+    item): the sample rate, the speed, channels that do not move, the torque's sign and
     scale, in that order."""
     well = well_of(record, req.method)
     check_sample_rate(fs, well, req.method)
-    check_moving(record, tuple(dict.fromkeys((*req.channels, "omega_td"))), req.method)
     omega = check_rotation(record, req.method)
+    check_moving(record, tuple(dict.fromkeys((*req.channels, "omega_td"))), req.method)
     torques = [c for c in req.channels if c in ("tau_m", "tau_surface")]
     check_torque_scale(record, torques, well, omega, req.method)
 

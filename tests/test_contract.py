@@ -156,7 +156,7 @@ def _torques(rec: Any, f: Any) -> dict[str, Any]:
 #: and what the refusal must name.
 IMPOSSIBLE = {
     "all-zero torque": (lambda r: replace(r, **_torques(r, np.zeros_like)),
-                        "does not move: every sample is 0 N.m"),
+                        "does not move (flat): every sample is 0 N.m"),
     "torque 738x too small (kN.m read as ft*lbf)": (
         lambda r: replace(r, **_torques(r, lambda x: x / 737.56)),
         "of this string's own damping torque"),
@@ -165,7 +165,7 @@ IMPOSSIBLE = {
         "times what a friction factor of 1 gives on this string"),
     "flat RPM beside stick-slip torque": (
         lambda r: replace(r, omega_td=np.full_like(r.omega_td, 2 * np.pi)),
-        "omega_td does not move: every sample is 6.28319 rad/s"),
+        "omega_td does not move (flat): every sample is 6.28319 rad/s"),
     "negated torque": (lambda r: replace(r, **_torques(r, np.negative)),
                        "while the string turns forwards"),
     "negated speed": (lambda r: replace(r, omega_td=-r.omega_td),

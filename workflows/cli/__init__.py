@@ -5,7 +5,7 @@ One module per command (parse its arguments, one library call, print); the work 
 checked before any work (types and ranges; start values against the FMU's XML); a user mistake
 prints one line ``error: ...`` and exits with status 2; ``--debug`` shows the traceback. Exit
 status 0 means done, 3 a campaign or comparison left runs failed or pending, 1 an unexpected
-error, 130 interrupted.
+error, 130 interrupted, 141 the output closed early (``| head``).
 """
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ def _user_errors() -> tuple[type[BaseException], ...]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 done, 2 a user mistake, 3 runs failed
-    or pending, 1 an unexpected error, 130 interrupted)."""
+    or pending, 1 an unexpected error, 130 interrupted, 141 stdout closed)."""
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv
     try:
@@ -70,6 +70,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted; what was written stays, a re-run resumes", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # stdout closed early (| head): stop quietly, as cat does
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except Exception as exc:
         if debug:
             traceback.print_exc()
