@@ -386,6 +386,7 @@ METHODS: tuple[Method, ...] = (
         keep=("drive", "drives", "head_cost", "misfit", "t_on", "interval_scale",
               "torque_and_drag_guess", "mu_s_unidentified", "mu_k_unidentified"),
         assets=(("fmu", "fmu:DrillString"),),
+        min_duration="estimators.startup.estimator:min_duration",
         calibrated=calibrated_in("estimators.startup.estimator",
                                  "1% of mu_k; for mu_s the likelihood set's half-width with 3% "
                                  "of mu_s in quadrature (calibrated apart below 4 Hz)"),

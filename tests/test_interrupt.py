@@ -4,7 +4,7 @@ re-run resumes (issue 28).
 A terminal's Ctrl-C sends SIGINT to the whole foreground process group: the command and its
 dask worker processes. Each try here starts ``python -m harness campaign`` in a process group
 of its own, sends SIGINT to the group at another moment (while the command starts, while the
-cluster starts, while runs come in) and checks: exit status 130 within 2 s, stderr exactly
+cluster starts, after the 1st, 3rd ... new run is written) and checks: exit status 130 within 2 s, stderr exactly
 ``error: interrupted...`` (one line, no "Traceback", nothing from the workers or from
 multiprocessing's resource tracker), no worker process left behind. Then the same command
 runs to the end: every run done, none of those already written run again.
@@ -24,19 +24,20 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 TRIES = 10
-#: Seconds from the start of each try to its SIGINT: the command's imports (the first), the
-#: local cluster starting, the runs coming in.
-DELAYS = [1.0, 2.0, 3.0, 4.0, 5.0, 5.5, 6.0, 6.5, 7.0, 8.0]
+#: When each try sends its SIGINT: seconds after the start (the command's imports, the local
+#: cluster starting), or, as ("runs", k), once k more runs are written (runs coming in).
+MOMENTS: list[float | tuple[str, int]] = [1.0, 2.0, 3.0, 4.0, ("runs", 1), ("runs", 2),
+                                          ("runs", 3), ("runs", 5), ("runs", 8), ("runs", 12)]
 #: Runs of the campaign: more than the tries can finish.
 RUNS = 480
 
 
 def _spec(tmp_path: Path) -> Path:
-    """A campaign long enough that no try finishes it: :data:`RUNS` runs of 20 s on a coarse
+    """A campaign long enough that no try finishes it: :data:`RUNS` runs of 40 s on a coarse
     grid."""
     spec = {"name": "ctrl-c", "fixed": {"nCells": 200},
             "grid": {"mu_s": [round(0.3 + 0.0005 * i, 5) for i in range(RUNS)]},
-            "stop_time": 20.0}
+            "stop_time": 40.0}
     path = tmp_path / "spec.json"
     path.write_text(json.dumps(spec))
     return path
@@ -47,12 +48,28 @@ def _command(spec: Path, out: Path) -> list[str]:
             "--workers", "2", "--no-progress"]
 
 
-def _interrupt(spec: Path, out: Path, delay: float) -> tuple[int, float, str, str, int]:
+def _written(out: Path) -> int:
+    runs = out / "runs"
+    return len(list(runs.glob("*.npz"))) if runs.is_dir() else 0
+
+
+def _wait(moment: float | tuple[str, int], out: Path, proc: subprocess.Popen) -> None:
+    """Until the moment of a try (module docstring); at most 120 s for runs to come in."""
+    if not isinstance(moment, tuple):
+        time.sleep(moment)
+        return
+    target, give_up = _written(out) + moment[1], time.monotonic() + 120.0
+    while _written(out) < target and proc.poll() is None and time.monotonic() < give_up:
+        time.sleep(0.02)
+
+
+def _interrupt(spec: Path, out: Path,
+               moment: float | tuple[str, int]) -> tuple[int, float, str, str, int]:
     """(exit status, seconds from SIGINT to exit, stdout, stderr, processes of the group
     still alive 1 s later) of one try."""
     proc = subprocess.Popen(_command(spec, out), cwd=ROOT, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
-    time.sleep(delay)
+    _wait(moment, out, proc)
     sent = time.monotonic()
     os.killpg(proc.pid, signal.SIGINT)
     try:
@@ -85,17 +102,16 @@ def _alive_in_group(pgid: int) -> int:
 def test_ctrl_c_stops_a_campaign_every_time_and_a_rerun_resumes(tmp_path):
     spec, out = _spec(tmp_path), tmp_path / "out"
     bad, done_before = [], 0
-    for k, delay in enumerate(DELAYS[:TRIES]):
-        status, took, stdout, stderr, left = _interrupt(spec, out, delay)
+    for k, moment in enumerate(MOMENTS[:TRIES]):
+        status, took, stdout, stderr, left = _interrupt(spec, out, moment)
         lines = stderr.strip().splitlines()
         ok = (status == 130 and took < 2.0 and len(lines) == 1
               and lines[0].startswith("error: interrupted") and "Traceback" not in stderr
               and left == 0)
         if not ok:
-            bad.append(f"try {k} (SIGINT after {delay} s): status {status}, {took:.2f} s, "
+            bad.append(f"try {k} (SIGINT at {moment}): status {status}, {took:.2f} s, "
                        f"{left} processes left, stderr {stderr[-1500:]!r}")
-        runs = out / "runs"
-        now = len(list(runs.glob("*.npz"))) if runs.is_dir() else 0
+        now = _written(out)
         assert now >= done_before  # a try never loses what an earlier one wrote
         done_before = now
     assert bad == [], "\n".join(bad)

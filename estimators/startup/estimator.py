@@ -57,6 +57,12 @@ REQUIREMENTS = Requirements("the start-up estimator", ("tau_m", "omega_td"),
                             ("omega_c", "k_t", "J_TD"), min_duration=MIN_DURATION)
 
 
+def min_duration(config: Any, well: Any, sample_rate: float) -> float:
+    """The shortest window [s] :func:`estimate` accepts (:data:`MIN_DURATION`, on any well
+    and at any rate it takes)."""
+    return MIN_DURATION
+
+
 @dataclass(frozen=True)
 class StartupConfig:
     """How :func:`estimate` runs.

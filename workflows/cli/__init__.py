@@ -95,12 +95,14 @@ def console() -> None:
 
 def _leave_now(status: int) -> None:
     """Exit at once after an interrupt: without dask's exit handlers, which wait for the
-    workers and log every one lost. The worker processes (they ignore SIGINT) are killed, then
-    the named semaphores released as a normal exit does (multiprocessing's finalisers), so its
-    resource tracker has no leak to report."""
+    workers and log every one lost. Logging is turned off, the worker processes (they ignore
+    SIGINT) are killed, then the named semaphores released as a normal exit does
+    (multiprocessing's finalisers), so its resource tracker has no leak to report."""
+    import logging
     import multiprocessing
     import multiprocessing.util
 
+    logging.disable(logging.CRITICAL)  # dask's scheduler would log each worker it loses
     sys.stdout.flush()
     sys.stderr.flush()
     try:
