@@ -51,8 +51,9 @@ from .campaign_spec import F_RAT, CampaignSpec, CampaignSpecError, RandomSamplin
 from .campaign_wells import ensure_survey
 from .cluster import (ComputeOptions, ShippedFile, dask_client, installed_assets, local_cluster,
                       worker_assets)
-from .fmu import FmuError, check_fmi2, discard_runner, enumeration_items, get_runner
-from .record import PROJECT_VERSION, GroundTruth, Record
+from .fmu import (FmuError, check_fmi2, discard_runner, enumeration_items, get_runner,
+                  read_fmu_description, require_variables)
+from .record import MEASURED_CHANNELS, PROJECT_VERSION, TRUTH_CHANNELS, GroundTruth, Record
 from .simulation import simulate_with_truth
 
 __all__ = [
@@ -335,10 +336,10 @@ def run_campaign(
     fmu_path = spec.fmu_path()
     if not fmu_path.exists():
         raise FileNotFoundError(f"FMU {fmu_path} does not exist (run ./build.sh?)")
-    from fmpy import read_model_description
-
-    md = read_model_description(str(fmu_path))
+    md = read_fmu_description(fmu_path)
     check_fmi2(md, fmu_path)
+    require_variables(md, fmu_path, [*MEASURED_CHANNELS, *TRUTH_CHANNELS],
+                      "a campaign of the plant")
     spec.validate(md, enumeration_items(fmu_path, md))
     if process is None:
         check_room(spec, Path(out_dir), max_runs)

@@ -104,18 +104,43 @@ class FmuError(RuntimeError):
         super().__init__(f"{call} failed: {detail}")
 
 
-class FmiVersionError(FmuError):
+class FmuFileError(FmuError):
+    """An FMU file the harness cannot use: not a readable FMU, another FMI version than 2.0,
+    or another model than the job needs (variables missing)."""
+
+    def __init__(self, message: str):
+        self.call, self.messages, self.steps_done = "FMU file", [], None
+        RuntimeError.__init__(self, message)
+
+
+class FmiVersionError(FmuFileError):
     """An FMU of an FMI version the harness does not run (it runs FMI 2.0 only)."""
 
     def __init__(self, path: str | os.PathLike, version: str):
-        self.call = "fmiVersion"
-        self.messages = []
-        self.steps_done = None
         fmi2 = DIST / "fmi2" / Path(path).name
-        RuntimeError.__init__(
-            self, f"{path} is an FMI {version} FMU; the harness runs FMI 2.0 FMUs only (fmpy's "
-                  f"FMI 2 co-simulation interface): give the FMI 2.0 build of the same model, "
-                  f"e.g. {fmi2}")
+        super().__init__(
+            f"{path} is an FMI {version} FMU; the harness runs FMI 2.0 FMUs only (fmpy's FMI 2 "
+            f"co-simulation interface): give the FMI 2.0 build of the same model, e.g. {fmi2}")
+
+
+def read_fmu_description(path: str | os.PathLike) -> ModelDescription:
+    """The model description of an FMU file; :class:`FmuFileError` when it is no readable FMU
+    (not a zip, no modelDescription.xml, a broken XML)."""
+    try:
+        return read_model_description(str(path))
+    except Exception as exc:  # fmpy raises what zipfile and lxml raise: all mean "not an FMU"
+        raise FmuFileError(f"{path}: not a readable FMU ({type(exc).__name__}: {exc})") from None
+
+
+def require_variables(md: ModelDescription, path: str | os.PathLike, names: Sequence[str],
+                      job: str) -> None:
+    """Refuse an FMU whose model description lacks any of ``names`` (:class:`FmuFileError`),
+    naming them and the ``job`` that needs them, before it is run."""
+    have = {v.name for v in md.modelVariables}
+    missing = [n for n in names if n not in have]
+    if missing:
+        raise FmuFileError(f"{path} (model {md.modelName}) has no {', '.join(missing)}, which "
+                           f"{job} needs: give the plant, e.g. {DIST / 'DrillString.fmu'}")
 
 
 def check_fmi2(md: ModelDescription, path: str | os.PathLike) -> None:
@@ -202,7 +227,7 @@ class FmuRunner:
 
     def __init__(self, fmu_path: str | os.PathLike, instance_name: str = "instance"):
         self.fmu_path = Path(fmu_path)
-        check_fmi2(read_model_description(str(self.fmu_path)), self.fmu_path)
+        check_fmi2(read_fmu_description(self.fmu_path), self.fmu_path)
         self.unzipdir = extract(str(self.fmu_path))
         self.md: ModelDescription = read_model_description(self.unzipdir)
         self.variables: dict[str, ScalarVariable] = {v.name: v for v in self.md.modelVariables}

@@ -10,7 +10,8 @@ import math
 import os
 from typing import Any, Mapping
 
-from .fmu import MAX_SAMPLES, FmuRunner, InputFunction, StartValue, check_samples, get_runner
+from .fmu import (MAX_SAMPLES, FmuRunner, InputFunction, StartValue, check_samples, get_runner,
+                  require_variables)
 from .noise import NoiseSpec, SnrSpec, add_noise
 from .record import MEASURED_CHANNELS, TRUTH_CHANNELS, UNKNOWNS, GroundTruth, Record
 
@@ -106,6 +107,8 @@ def simulate_with_truth(
     step = sample_step(stop_time, sample_rate)
     start = dict(start_values or {})
     measured = [c for c in MEASURED_CHANNELS if tau_surface or c != "tau_surface"]
+    require_variables(runner.md, runner.fmu_path, [*measured, *TRUTH_CHANNELS, "omega_sp"],
+                      "a simulation of the plant")
     seen: set[str] = set()
     out = runner.run(start, stop_time=stop_time, step=step, outputs=measured + list(TRUTH_CHANNELS),
                      inputs=_noting(inputs, seen) if inputs is not None else None)

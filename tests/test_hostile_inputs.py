@@ -14,7 +14,7 @@ Kinds (counted by ``test_the_sweep_covers_every_kind``):
   file, an unwritable place, another command's folder, a folder for a figure, a wrong suffix;
 - ``size``: campaign specs and options whose size no machine holds, refused before the work;
 - ``spec``: campaign-spec values of the wrong type;
-- ``fmi3``: the FMI 3.0 FMU given to the harness;
+- ``fmu``: the FMI 3.0 FMU, another model's FMU or a file that is no FMU, given for the plant;
 - ``options``: comparisons whose records are shorter than a method needs.
 
 Each case runs ``workflows.cli.main`` in this process under a 60 s alarm (a hang fails it);
@@ -384,21 +384,43 @@ def spec_cases(place: Path) -> list[Case]:
     return out
 
 
-def fmi3_cases(place: Path) -> list[Case]:
+def fmu_cases(place: Path) -> list[Case]:
+    """The FMI 3.0 FMU, another model's FMU, a file that is no FMU, given for the plant."""
     fmu3 = ROOT / "dist" / "fmi3" / "DrillString.fmu"
-    spec = place / "fmi3.json"
-    spec.write_text(json.dumps({"name": "fmi3", "fmu": str(fmu3), "stop_time": 1.0}))
-    fragment = "is an FMI 3.0 FMU; the harness runs FMI 2.0 FMUs only"
-    return [
-        Case("fmi3", "simulate --fmu", ["simulate", "--fmu", str(fmu3), "--out",
-                                        str(place / "sim3")], fragment, (place / "sim3",)),
-        Case("fmi3", "simulate --fmu --set", ["simulate", "--fmu", str(fmu3), "--set",
-                                              "mu_s=0.4", "--out", str(place / "sim3")],
-             fragment, (place / "sim3",)),
-        Case("fmi3", "a campaign spec's fmu", ["campaign", str(spec), "--out",
-                                               str(place / "camp3"), "--workers", "0"],
-             fragment, (place / "camp3",)),
+    observer = ROOT / "dist" / "fmi2" / "FrictionObserver.fmu"
+    broken = place / "broken.fmu"
+    broken.write_bytes((ROOT / "dist" / "DrillString.fmu").read_bytes()[:50000])
+    text = place / "text.fmu"
+    text.write_text("not an FMU")
+    fmi3 = "is an FMI 3.0 FMU; the harness runs FMI 2.0 FMUs only"
+    plant = "(model FrictionObserver) has no tau_m, omega_td, tau_surface"
+    unreadable = "not a readable FMU (BadZipFile"
+    out = [
+        Case("fmu", "simulate --fmu FMI 3", ["simulate", "--fmu", str(fmu3), "--out",
+                                            str(place / "sim3")], fmi3, (place / "sim3",)),
+        Case("fmu", "simulate --fmu FMI 3 --set", ["simulate", "--fmu", str(fmu3), "--set",
+                                                   "mu_s=0.4", "--out", str(place / "sim3")],
+             fmi3, (place / "sim3",)),
+        Case("fmu", "simulate --fmu the observer", ["simulate", "--fmu", str(observer),
+                                                    "--out", str(place / "simo")], plant,
+             (place / "simo",)),
+        Case("fmu", "simulate --fmu a truncated FMU", ["simulate", "--fmu", str(broken),
+                                                       "--out", str(place / "simb")],
+             unreadable, (place / "simb",)),
+        Case("fmu", "simulate --fmu a text file", ["simulate", "--fmu", str(text), "--out",
+                                                   str(place / "simb")], unreadable),
     ]
+    for name, fmu, fragment in (("FMI 3", fmu3, fmi3), ("the observer", observer, plant),
+                                ("a truncated FMU", broken, unreadable),
+                                ("a text file", text, unreadable),
+                                ("no such file", place / "nowhere.fmu", "does not exist")):
+        spec = place / f"fmu-{len(out)}.json"
+        spec.write_text(json.dumps({"name": "fmu", "fmu": str(fmu), "stop_time": 1.0}))
+        camp = place / "camps" / spec.stem
+        out.append(Case("fmu", f"a campaign spec's fmu: {name}",
+                        ["campaign", str(spec), "--out", str(camp), "--workers", "0"], fragment,
+                        (camp,)))
+    return out
 
 
 def option_cases(place: Path) -> list[Case]:
@@ -436,18 +458,18 @@ def files(place) -> dict[str, Path]:
 def all_cases(place: Path, files: dict[str, Path]) -> list[Case]:
     return (survey_cases(place) + well_cases(place) + record_cases(place)
             + output_cases(place, files["record"], files["spec"]) + size_cases(place)
-            + spec_cases(place) + fmi3_cases(place) + option_cases(place))
+            + spec_cases(place) + fmu_cases(place) + option_cases(place))
 
 
 # ---- the sweep ---------------------------------------------------------------------------------
-@pytest.mark.parametrize("kind", ["survey", "well", "record", "output", "size", "spec", "fmi3",
+@pytest.mark.parametrize("kind", ["survey", "well", "record", "output", "size", "spec", "fmu",
                                   "options"])
 def test_every_hostile_input_is_refused_naming_the_cause(place, files, capsys, kind):
     builders = {"survey": lambda: survey_cases(place), "well": lambda: well_cases(place),
                 "record": lambda: record_cases(place),
                 "output": lambda: output_cases(place, files["record"], files["spec"]),
                 "size": lambda: size_cases(place), "spec": lambda: spec_cases(place),
-                "fmi3": lambda: fmi3_cases(place), "options": lambda: option_cases(place)}
+                "fmu": lambda: fmu_cases(place), "options": lambda: option_cases(place)}
     _sweep(builders[kind](), capsys)
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 from estimators.methods import METHODS, method
-from harness.fmu import check_fmi2, default_fmu, enumeration_items
+from harness.fmu import check_fmi2, default_fmu, enumeration_items, read_fmu_description
 from harness.record import Record, RecordFileError, load_record
 from harness.start_values import check_start_values
 from harness.units import RPM
@@ -34,12 +34,8 @@ def subcommand(sub: Any, common: argparse.ArgumentParser, name: str, func: Comma
 
 
 def model_description(fmu: Path) -> Any:
-    from fmpy import read_model_description
-
-    try:
-        md = read_model_description(str(fmu))
-    except Exception as exc:  # not a zip, no XML, a broken XML: all mean "not an FMU"
-        raise CliError(f"{fmu}: not a readable FMU ({type(exc).__name__}: {exc})") from None
+    """The model description of an FMI 2.0 FMU (:func:`harness.fmu.read_fmu_description`)."""
+    md = read_fmu_description(fmu)
     check_fmi2(md, fmu)
     return md
 
