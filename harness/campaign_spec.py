@@ -256,8 +256,9 @@ class CampaignSpec:
         self._check_count()
 
     def _check_count(self) -> None:
-        """Refuse more than :data:`MAX_RUNS` runs before any is listed."""
-        sizes = {f"grid.{k}": len(v) for k, v in self.grid.items()}
+        """Refuse more than :data:`MAX_RUNS` runs before any is listed (or a well drawn)."""
+        sizes = {"wells": self._n_wells()}
+        sizes.update({f"grid.{k}": len(v) for k, v in self.grid.items()})
         if self.random is not None:
             sizes["random.n"] = self.random.n
         sizes["seeds"] = len(self.seeds) if self.noise is not None else 1
@@ -269,11 +270,17 @@ class CampaignSpec:
                 f"{MAX_RUNS:.0e} (its run list alone takes about 0.5 kB per run): split it "
                 "into several campaigns")
 
+    def _n_wells(self) -> int:
+        """How many wells the runs go over (1 without ``wells``), without drawing them."""
+        if self.wells is None:
+            return 1
+        return len(self.wells.files) if self.wells.files else self.wells.n
+
     @property
     def n_runs(self) -> int:
         """How many runs :meth:`runs` lists (without listing them)."""
         n = math.prod(len(v) for v in self.grid.values()) * (self.random.n if self.random else 1)
-        return n * (len(self.seeds) if self.noise is not None else 1)
+        return self._n_wells() * n * (len(self.seeds) if self.noise is not None else 1)
 
     def record_bytes(self) -> int:
         """About how many bytes one finished run's record file takes (the measured channels,

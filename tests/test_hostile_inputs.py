@@ -109,7 +109,8 @@ def place(tmp_path_factory) -> Path:
     (d / "foreign").mkdir()
     (d / "foreign" / "notes.txt").write_text("someone's files")
     kinds = {"campaign": "spec.json", "compare": "experiment.json", "ml-study": "metrics.json",
-             "simulate": "simulation.csv", "well show": "well_path.png"}
+             "simulate": "simulation.csv", "well show": "well_path.png",
+             "well sample": "index.json"}
     for kind, marker in kinds.items():
         (d / f"a {kind} folder").mkdir()
         (d / f"a {kind} folder" / marker).write_text("{}")
@@ -266,6 +267,7 @@ def output_cases(place: Path, record: Path, spec: Path) -> list[Case]:
         "compare": ["compare", "--runs", "1"],
         "ml-study": ["ml-study"],
         "well show": ["well", "show", well],
+        "well sample": ["well", "sample", "2"],
     }
     bad_dirs = [
         ("an empty name", "", "expected a folder, got ''"),
@@ -310,6 +312,12 @@ def output_cases(place: Path, record: Path, spec: Path) -> list[Case]:
     return out
 
 
+def _spec_file(folder: Path, name: str, content: dict) -> Path:
+    path = folder / f"{name}.json"
+    path.write_text(json.dumps({"name": name, **content}))
+    return path
+
+
 def size_cases(place: Path) -> list[Case]:
     d = place / "sizes"
     d.mkdir(exist_ok=True)
@@ -343,6 +351,14 @@ def size_cases(place: Path) -> list[Case]:
                                                   str(sim)], "samples; at most", (sim,)),
         Case("size", "simulate --step 1e-9", ["simulate", "--step", "1e-9", "--out", str(sim)],
              "samples; at most", (sim,)),
+        Case("size", "well sample 1e8 wells", ["well", "sample", "100000000", "--out",
+                                               str(place / "wells-1e8")],
+             "N = 100000000: a campaign takes at most 1e+06 runs", (place / "wells-1e8",)),
+        Case("size", "a campaign over 1e8 wells of the prior", [
+            "campaign", str(_spec_file(d, "prior-1e8", {"wells": {"prior": {"n": 100000000,
+                                                                            "seed": 1}}})),
+            "--out", str(place / "camps" / "prior-1e8"), "--workers", "0"],
+             "the spec makes 1e+08 runs (100000000 (wells))", (place / "camps" / "prior-1e8",)),
         Case("size", "compare --runs 1e8", ["compare", "--runs", "100000000", "--out",
                                            str(place / "cmp-runs")],
              "--runs 100000000: a campaign lists at most 1e+06", (place / "cmp-runs",)),

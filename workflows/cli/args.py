@@ -27,6 +27,7 @@ FOLDER_KINDS: dict[str, tuple[str, ...]] = {
     "ml-study": ("metrics.json", "ds1", "train"),
     "simulate": ("simulation.csv", "simulation.png"),
     "well show": ("well_path.png", "normal_force.png"),
+    "well sample": ("index.json",),
 }
 #: Kinds that make a whole folder of their own (a campaign's runs/, a study's datasets): a
 #: folder that holds anything else is refused, not filled.

@@ -7,8 +7,10 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from harness.campaign_spec import MAX_RUNS
+
 from .args import (OneLineParser, check_output_dir, existing_file, nonnegative_int, output_dir,
-                   positive_int)
+                   positive_int, refuse_unless)
 
 SUMMARY = "a well file: what follows from it (well show); random wells (well sample)"
 DESCRIPTION = ("Commands on well files (docs/well-file.md): well show WELL.toml [--out DIR]; "
@@ -41,7 +43,8 @@ def add_arguments(w: argparse.ArgumentParser, common: argparse.ArgumentParser) -
     wp = wsub.add_parser("sample", parents=[common], help=SAMPLE_HELP,
                          description=SAMPLE_DESCRIPTION)
     wp.add_argument("n", type=positive_int, metavar="N", help="how many wells to draw")
-    wp.add_argument("--out", metavar="DIR", required=True, help="folder for the files (created)")
+    wp.add_argument("--out", type=output_dir("well sample"), metavar="DIR", required=True,
+                    help="folder for the files (created)")
     wp.add_argument("--seed", type=nonnegative_int, default=0, metavar="S",
                     help="seed (default 0); well i of seed S is the same whatever N is")
     wp.set_defaults(func=run_sample)
@@ -70,6 +73,8 @@ def run_sample(args: argparse.Namespace) -> int:
     from harness.units import RPM
     from harness.well_prior import write_sample
 
+    refuse_unless(args.n <= MAX_RUNS, f"N = {args.n}: a campaign takes at most {MAX_RUNS:.0e} "
+                                      "runs, so at most that many wells are drawn at once")
     drawn = write_sample(args.n, args.out, args.seed)
     for w in drawn.wells:
         sections = ", ".join(s.name for s in w.sections)
