@@ -5,17 +5,19 @@ One module per command (parse its arguments, one library call, print); the work 
 checked before any work (types and ranges; start values against the FMU's XML); a user mistake
 prints one line ``error: ...`` and exits with status 2; ``--debug`` shows the traceback. Exit
 status 0 means done, 3 a campaign or comparison left runs failed or pending, 1 an unexpected
-error, 130 interrupted.
+error, 130 interrupted, 141 the output closed early (``| head``).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import traceback
 from typing import Sequence
 
 from harness.campaign_folder import FolderLocked, SpecMismatch
+from harness.campaign_spec import CampaignSpecError
 from harness.fmu import FmuError
 from harness.record import RecordFileError
 from harness.rig_data import RigDataError
@@ -54,12 +56,12 @@ def _user_errors() -> tuple[type[BaseException], ...]:
     from ..compare import ExperimentMismatch
 
     return (CliError, EstimationError, FmuError, FolderLocked, SpecMismatch, ExperimentMismatch,
-            RecordFileError, WellFileError, RigDataError)
+            RecordFileError, WellFileError, RigDataError, CampaignSpecError)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 done, 2 a user mistake, 3 runs failed
-    or pending, 1 an unexpected error, 130 interrupted)."""
+    or pending, 1 an unexpected error, 130 interrupted, 141 stdout closed)."""
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv
     try:
@@ -68,6 +70,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted; what was written stays, a re-run resumes", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # stdout closed early (| head): stop quietly, as cat does
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except Exception as exc:
         if debug:
             traceback.print_exc()
@@ -81,8 +86,31 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def console() -> None:
-    """The installed console script ``drillstring``."""
-    sys.exit(main())
+    """The installed console script ``drillstring`` (and ``python -m harness``)."""
+    status = main()
+    if status == 130:
+        _leave_now(status)
+    sys.exit(status)
+
+
+def _leave_now(status: int) -> None:
+    """Exit at once after an interrupt: without dask's exit handlers, which wait for the
+    workers and log every one lost. Logging is turned off, the worker processes (they ignore
+    SIGINT) are killed, then the named semaphores released as a normal exit does
+    (multiprocessing's finalisers), so its resource tracker has no leak to report."""
+    import logging
+    import multiprocessing
+    import multiprocessing.util
+
+    logging.disable(logging.CRITICAL)  # dask's scheduler would log each worker it loses
+    sys.stdout.flush()
+    sys.stderr.flush()
+    try:
+        for child in multiprocessing.active_children():
+            child.kill()
+        multiprocessing.util._run_finalizers(0)  # noqa: SLF001 - what its atexit hook runs
+    finally:
+        os._exit(status)
 
 
 __all__ = ["COMMANDS", "build_parser", "console", "main"]

@@ -7,7 +7,10 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from .args import OneLineParser, existing_file, nonnegative_int, positive_int
+from harness.campaign_spec import MAX_RUNS
+
+from .args import (OneLineParser, check_output_dir, existing_file, nonnegative_int, output_dir,
+                   positive_int, refuse_unless)
 
 SUMMARY = "a well file: what follows from it (well show); random wells (well sample)"
 DESCRIPTION = ("Commands on well files (docs/well-file.md): well show WELL.toml [--out DIR]; "
@@ -34,13 +37,14 @@ def add_arguments(w: argparse.ArgumentParser, common: argparse.ArgumentParser) -
                                  metavar="SUBCOMMAND")
     ws = wsub.add_parser("show", parents=[common], help=SHOW_HELP, description=SHOW_DESCRIPTION)
     ws.add_argument("well_file", type=existing_file, metavar="WELL.toml", help="the well file")
-    ws.add_argument("--out", metavar="DIR", default=None,
+    ws.add_argument("--out", type=output_dir("well show"), metavar="DIR", default=None,
                     help="folder of the figures (out/well/<file name>)")
     ws.set_defaults(func=run_show)
     wp = wsub.add_parser("sample", parents=[common], help=SAMPLE_HELP,
                          description=SAMPLE_DESCRIPTION)
     wp.add_argument("n", type=positive_int, metavar="N", help="how many wells to draw")
-    wp.add_argument("--out", metavar="DIR", required=True, help="folder for the files (created)")
+    wp.add_argument("--out", type=output_dir("well sample"), metavar="DIR", required=True,
+                    help="folder for the files (created)")
     wp.add_argument("--seed", type=nonnegative_int, default=0, metavar="S",
                     help="seed (default 0); well i of seed S is the same whatever N is")
     wp.set_defaults(func=run_sample)
@@ -53,10 +57,10 @@ def run_show(args: argparse.Namespace) -> int:
 
     from ..field import describe_well
 
+    out = args.out or check_output_dir(Path("out") / "well" / args.well_file.stem, "well show")
     wf = read_well_file(args.well_file)
     for line in describe_well(wf):
         print(line)
-    out = Path(args.out) if args.out else Path("out") / "well" / args.well_file.stem
     labels = [s.name for s in reversed(wf.sections)]
     a = plot_well_path(wf.well(), out / "well_path.png", title=wf.name, labels=labels)
     b = plot_normal_force(wf.well(), out / "normal_force.png", labels=labels)
@@ -69,6 +73,8 @@ def run_sample(args: argparse.Namespace) -> int:
     from harness.units import RPM
     from harness.well_prior import write_sample
 
+    refuse_unless(args.n <= MAX_RUNS, f"N = {args.n}: a campaign takes at most {MAX_RUNS:.0e} "
+                                      "runs, so at most that many wells are drawn at once")
     drawn = write_sample(args.n, args.out, args.seed)
     for w in drawn.wells:
         sections = ", ".join(s.name for s in w.sections)
