@@ -214,7 +214,9 @@ def test_failures_are_recorded(tmp_path):
 
 def test_estimate_one_unknown_method_is_an_error():
     record = harness.simulate({}, stop_time=1.0)
-    with pytest.raises(ValueError, match="unknown method .kalman.: observer, rdf, ml, hybrid, baseline"):
+    from estimators.methods import NAMES
+
+    with pytest.raises(ValueError, match=f"unknown method .kalman.: {', '.join(NAMES)}$"):
         estimate_one("kalman", record)
 
 

@@ -23,8 +23,9 @@ J_WELL = ROOT / "examples" / "wells" / "j_shaped.toml"
 
 def test_the_trend_interval_covers_the_true_slope_nine_times_in_ten():
     """400 logs of 12 windows on a known line with errors of known sigma: the slope's 90%
-    interval holds the true slope in 90% +- 3.5% (4 binomial standard errors) of them, and the
-    slope is unbiased."""
+    interval holds the true slope in at least 90% - 3% (2 binomial standard errors) of them and
+    at most 98% (it is never narrower than the intervals say, so somewhat conservative: t with
+    10 degrees of freedom on a scale of at least 1), and the slope is unbiased."""
     rng = np.random.default_rng(7)
     slope, intercept, sigma = 2.4e-4, 0.1, 0.004
     covered, slopes = 0, []
@@ -36,7 +37,7 @@ def test_the_trend_interval_covers_the_true_slope_nine_times_in_ten():
         assert t is not None
         covered += t.slope_interval[0] <= slope <= t.slope_interval[1]
         slopes.append(t.slope)
-    assert abs(covered / 400 - 0.90) < 0.035, covered
+    assert 0.87 <= covered / 400 <= 0.98, covered
     assert abs(np.mean(slopes) / slope - 1) < 0.05
 
 
@@ -88,6 +89,7 @@ def test_the_drag_fit_refuses_a_torque_that_does_not_follow_the_model():
     parts = _parts(0.05, 1.3, [60, 120], offset=-30_000.0)
     fit = fit_group(parts, assumed_k_t=0.13)
     assert not fit.used and "does not follow friction plus linear drag" in fit.note
+    assert fit.note.startswith("near 3200 m (60, 120 rpm) the fit gives")
 
 
 @pytest.fixture(scope="module")

@@ -28,6 +28,7 @@ FOLDER_KINDS: dict[str, tuple[str, ...]] = {
     "simulate": ("simulation.csv", "simulation.png"),
     "well show": ("well_path.png", "normal_force.png"),
     "well sample": ("index.json",),
+    "log": ("friction_log.csv", "friction_log.json"),
 }
 #: Kinds that make a whole folder of their own (a campaign's runs/, a study's datasets): a
 #: folder that holds anything else is refused, not filled.

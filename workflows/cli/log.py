@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .args import add_cluster_options, compute_options, existing_file, positive_float, refuse_unless
+from .args import add_cluster_options, compute_options, existing_file, output_dir, positive_float
 from .common import add_rig_columns, rig_columns
 
 SUMMARY = "a friction log from a drilling log: every start-up after a connection, at its depth"
@@ -34,7 +34,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--well", type=existing_file, metavar="WELL.toml", required=True,
                    help="the well file: string, survey, damping, top drive")
     add_rig_columns(p, "time, omega_td, tau_m, tau_surface, bit_depth, hole_depth")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder (created)")
+    p.add_argument("--out", type=output_dir("log"), required=True, metavar="DIR",
+                   help="output folder (created; checked before any work)")
     p.add_argument("--off-bottom", type=positive_float, default=OFF_BOTTOM_M, metavar="M",
                    help=f"the bit is off bottom more than this above the hole bottom "
                         f"[m] ({OFF_BOTTOM_M:g})")
@@ -82,7 +83,6 @@ def run(args: argparse.Namespace) -> int:
     from ..drilling_log.outputs import write_outputs
 
     out = Path(args.out)
-    refuse_unless(not out.is_file(), f"--out {out}: is a file; give a folder")
     compute = compute_options(args)
     columns, units = rig_columns(args)
     wf = read_well_file(args.well)

@@ -87,14 +87,14 @@ class FrictionLog:
         return (self.origin + timedelta(seconds=t)).isoformat(timespec="milliseconds")
 
     def damping_sentence(self) -> str:
-        used = [f for f in self.drag if f.used]
+        used = [f.note for f in self.drag if f.used]
+        why = "; ".join(f.note for f in self.drag if not f.used)
+        assumed = f"the damping is assumed (k_t {self.rig.well.k_t:g} 1/s, the well file's)"
         if used:
-            return "; ".join(f.note for f in used)
-        why = "; ".join(f.note for f in self.drag)
-        k_t = self.rig.well.k_t
-        return (f"the damping is assumed (k_t {k_t:g} 1/s, the well file's): "
-                + (why if why else "the log has no steady off-bottom rotation at two speeds "
-                   "near one depth"))
+            return "; ".join(used) + (f"; elsewhere {assumed}: {why}" if why else
+                                      f"; elsewhere {assumed}")
+        return f"{assumed}: " + (why or "the log has no settled off-bottom rotation at two "
+                                        "speeds at one depth")
 
 
 def _origin(rig: RigData) -> datetime | None:

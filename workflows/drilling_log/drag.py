@@ -131,13 +131,14 @@ def fit_group(parts: Sequence[SteadyPart], assumed_k_t: float) -> DragFit:
     share = k_t * w_mean * float(np.mean([p.damping for p in parts])) / float(np.mean(y))
     fit = DragFit([p.index for p in parts], depth, speeds, float(k_t), k_t_se, float(mu_k),
                   share, False, assumed_k_t=assumed_k_t)
+    where = (f"near {depth:.0f} m ({', '.join(f'{s / RPM:.0f}' for s in speeds)} rpm)")
     if not (k_t > 0.0 and mu_k > 0.0):
-        fit.note = (f"the fit gives k_t {k_t:.3g} 1/s and mu_k {mu_k:.3g}: the torque does not "
-                    "follow friction plus linear drag (an offset of the torque reading?); the "
-                    f"damping is assumed (k_t {assumed_k_t:g} 1/s, the well file's)")
+        fit.note = (f"{where} the fit gives k_t {k_t:.3g} 1/s and mu_k {mu_k:.3g}: the torque "
+                    "does not follow friction plus linear drag (an offset of the torque "
+                    "reading?)")
     elif k_t_se > MAX_K_T_ERROR * k_t:
-        fit.note = (f"k_t {k_t:.3g} +- {k_t_se:.2g} 1/s is too uncertain (over "
-                    f"{MAX_K_T_ERROR:.0%}); the damping is assumed (the well file's)")
+        fit.note = (f"{where} k_t {k_t:.3g} +- {k_t_se:.2g} 1/s is too uncertain (over "
+                    f"{MAX_K_T_ERROR:.0%})")
     else:
         fit.used = True
         fit.note = (f"damping fitted near {depth:.0f} m from {len(parts)} windows at "

@@ -1,12 +1,13 @@
 """The trend of a friction factor with depth: a weighted straight line, its slope's 90%
 interval and one sentence.
 
-Each window's estimate weighs by its own interval (sigma_i = half-width / z_90): the
-intervals set the windows' relative weights; the scale of the errors is the scatter about
-the line (chi2/(n - 2): windows whose friction varies beyond their estimates' errors widen the
-slope's interval, estimates better than their intervals narrow it), and the interval uses
-Student's t with n - 2 degrees of freedom (exact for normal errors of the stated relative
-sizes).
+Each window's estimate weighs by its own interval (sigma_i = half-width / z_90); the slope's
+standard error is the weighted least squares' scaled by the scatter about the line where that
+exceeds what the intervals say (chi2/(n - 2) > 1: friction that varies from window to window
+beyond the estimates' errors), never narrowed below the intervals' own (estimates that agree
+better than their intervals may share a bias, which a straight line does not show: on the
+example log the mu_s of six windows scattered by 0.4% and all lay 0.6-1.9% low), and the
+interval uses Student's t with n - 2 degrees of freedom.
 """
 
 from __future__ import annotations
@@ -84,7 +85,7 @@ def fit_trend(name: str, depths: Sequence[float], values: Sequence[float],
     resid = y - A @ coef
     dof = d.size - 2
     chi2 = float(resid @ W @ resid)
-    scale = chi2 / dof if dof > 0 else 1.0
+    scale = max(1.0, chi2 / dof) if dof > 0 else 1.0
     se = math.sqrt(cov[1, 1] * scale)
     q = float(student_t.ppf(0.95, dof)) if dof > 0 else float("inf")
     slope = float(coef[1])
