@@ -8,7 +8,8 @@ from typing import Any
 
 from .. import cases
 from .args import (CliError, add_cluster_options, add_resume_options, compute_options,
-                   existing_file, output_dir, positive_int, refuse_unless)
+                   existing_file, positive_int, refuse_unless)
+from .paths import output_dir
 
 SUMMARY = "run many simulations from a spec file (grid / random sampling, noise, seeds) on dask"
 DESCRIPTION = (

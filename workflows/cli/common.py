@@ -134,9 +134,16 @@ def rig_flag(name: str, key: str | None, value: str | None) -> str:
     return flag if value is None else f"{flag} {value}"
 
 
-def add_rig_columns(p: argparse.ArgumentParser, channels: str) -> None:
-    """``--column`` and ``--unit`` of the commands that read rig data (``channels``: the
-    channels the command reads, for the help)."""
+def add_rig_columns(p: argparse.ArgumentParser, dest: str, data: str, well: str,
+                    well_required: bool, channels: str) -> None:
+    """The arguments of the commands that read rig data: the file (argument ``dest``,
+    ``data`` its help), its ``--well`` (``well`` its help), and ``--column`` and ``--unit``
+    (``channels``: the channels the command reads)."""
+    from .args import existing_file
+
+    p.add_argument(dest, type=existing_file, metavar="DATA", help=data)
+    p.add_argument("--well", type=existing_file, metavar="WELL.toml", default=None,
+                   required=well_required, help=well)
     p.add_argument("--column", action="append", default=[], metavar="CHANNEL=HEADER",
                    help=f"the column of a channel ({channels}); default: the channel's name "
                         "(repeatable)")

@@ -13,8 +13,8 @@ from harness.campaign_spec import MAX_RUNS
 
 from .. import cases
 from .args import (add_cluster_options, add_resume_options, compute_options, finite_float,
-                   nonnegative_int, output_dir, positive_float, positive_int, refuse_unless,
-                   whole_steps)
+                   nonnegative_int, positive_float, positive_int, refuse_unless, whole_steps)
+from .paths import output_dir
 from .common import network_arg
 
 SUMMARY = "the main job: Tables II/III, the three estimators on N noisy runs per case"

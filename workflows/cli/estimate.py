@@ -13,8 +13,9 @@ from estimators.methods import NAMES, method, method_help
 from harness.record import Record
 from harness.rig_data import MAX_BRIDGE
 
-from .args import (FIGURE_SUFFIXES, CliError, existing_file, finite_float, output_file,
-                   parse_assignments, positive_float, refuse_unless)
+from .args import (CliError, finite_float, parse_assignments, positive_float,
+                   refuse_unless)
+from .paths import FIGURE_SUFFIXES, output_file
 from .common import (add_rig_columns, estimate_text, network_arg, network_label, read_record,
                      read_rig, rig_columns)
 
@@ -34,11 +35,9 @@ DESCRIPTION = (
 
 
 def add_arguments(e: argparse.ArgumentParser) -> None:
-    e.add_argument("record", type=existing_file, metavar="DATA",
-                   help="rig data (.csv, .txt, .tsv, .las, .parquet) or a harness record (.npz)")
-    e.add_argument("--well", type=existing_file, metavar="WELL.toml", default=None,
-                   help="the well file of rig data: its string, survey, damping, top drive")
-    add_rig_columns(e, "time, omega_td, tau_m, tau_surface")
+    add_rig_columns(e, "record", "rig data (.csv, .txt, .tsv, .las, .parquet) or a harness "
+                    "record (.npz)", "the well file of rig data: its string, survey, damping, "
+                    "top drive", False, "time, omega_td, tau_m, tau_surface")
     e.add_argument("--sample-rate", type=positive_float, default=None, metavar="HZ",
                    help="resample the rig data to this rate (default: its own)")
     e.add_argument("--max-bridge", type=finite_float, default=None, metavar="S",

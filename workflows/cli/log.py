@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .args import add_cluster_options, compute_options, existing_file, output_dir, positive_float
+from .args import add_cluster_options, compute_options, positive_float
+from .paths import output_dir
 from .common import add_rig_columns, rig_columns
 
 SUMMARY = "a friction log from a drilling log: every start-up after a connection, at its depth"
@@ -29,11 +30,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     from ..drilling_log import LOG_BRIDGE_S
     from ..drilling_log.windows import OFF_BOTTOM_M
 
-    p.add_argument("data", type=existing_file, metavar="DATA",
-                   help="the drilling log (.csv, .txt, .tsv, .las, .parquet)")
-    p.add_argument("--well", type=existing_file, metavar="WELL.toml", required=True,
-                   help="the well file: string, survey, damping, top drive")
-    add_rig_columns(p, "time, omega_td, tau_m, tau_surface, bit_depth, hole_depth")
+    add_rig_columns(p, "data", "the drilling log (.csv, .txt, .tsv, .las, .parquet)",
+                    "the well file: string, survey, damping, top drive", True,
+                    "time, omega_td, tau_m, tau_surface, bit_depth, hole_depth")
     p.add_argument("--out", type=output_dir("log"), required=True, metavar="DIR",
                    help="output folder (created; checked before any work)")
     p.add_argument("--off-bottom", type=positive_float, default=OFF_BOTTOM_M, metavar="M",

@@ -8,8 +8,9 @@ from pathlib import Path
 from .. import cases
 from harness.campaign_spec import MAX_RUNS
 
-from .args import (compute_options, existing_file, int_at_least, nonnegative_int, output_dir,
-                   positive_float, positive_int, refuse_unless)
+from .args import (compute_options, existing_file, int_at_least, nonnegative_int, positive_float,
+                   positive_int, refuse_unless)
+from .paths import output_dir
 
 SUMMARY = "ML estimator: DS1/DS2/TS datasets, NN1/NN2 generalisation study, Tables II/III"
 DESCRIPTION = (

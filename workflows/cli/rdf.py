@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from .args import FIGURE_SUFFIXES, existing_file, output_file
+from .args import existing_file
+from .paths import FIGURE_SUFFIXES, output_file
 from .common import estimate_text, read_record
 
 SUMMARY = "recursive dynamics framework estimator (Algorithm 2) on a saved record"

@@ -8,8 +8,9 @@ from typing import Any
 
 from .. import cases
 from ..simulate import simulate_to_files
-from .args import (existing_file, finite_float, nonnegative_int, output_dir, output_file,
-                   positive_float, refuse_unless, whole_steps)
+from .args import (existing_file, finite_float, nonnegative_int, positive_float, refuse_unless,
+                   whole_steps)
+from .paths import output_dir, output_file
 from .common import fmu_arg, start_values_of
 
 SUMMARY = "run DrillString.fmu once (Well B, or --well WELL.toml); write a CSV and a PNG"

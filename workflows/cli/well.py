@@ -9,8 +9,8 @@ from typing import Any
 
 from harness.campaign_spec import MAX_RUNS
 
-from .args import (OneLineParser, check_output_dir, existing_file, nonnegative_int, output_dir,
-                   positive_int, refuse_unless)
+from .args import OneLineParser, existing_file, nonnegative_int, positive_int, refuse_unless
+from .paths import check_output_dir, output_dir
 
 SUMMARY = "a well file: what follows from it (well show); random wells (well sample)"
 DESCRIPTION = ("Commands on well files (docs/well-file.md): well show WELL.toml [--out DIR]; "
