@@ -178,7 +178,10 @@ def test_the_comparison_reports_the_hybrid_its_candidates_and_the_baseline(tmp_p
     run = run.get("result", run)
     cands = {c["source"]: c for c in run["estimates"]["hybrid"]["diagnostics"]["candidates"]}
     assert rows["ml_given_mu_k"]["params"]["mu_s"]["mean"] == cands[ML_SOURCE]["value"]
-    assert rows["baseline"]["params"]["mu_k"]["n"] == 1
+    # case 1 is stick-slip: the baseline's mean torque is not the kinetic torque, no number
+    assert rows["baseline"]["params"]["mu_k"]["n"] == 0
+    assert rows["baseline"]["params"]["mu_k"]["n_unidentified"] == 1
+    assert "stick-slip" in rows["baseline"]["params"]["mu_k"]["reasons"][0]
     assert rows["baseline"]["params"]["mu_s"]["n_unidentified"] == 1
     report = (tmp_path / "report.md").read_text()
     assert "ML network, mu_k given (hybrid's)" in report and "industry baseline" in report

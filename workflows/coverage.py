@@ -93,11 +93,14 @@ class CoverageSet:
     methods: tuple[str, ...]
     depth: float | None = None
     ml_model: str | None = None
+    wells: bool = False
 
     def model(self) -> str:
         return self.ml_model if self.ml_model is not None else _default_model()
 
     def spec(self) -> CampaignSpec:
+        if self.wells:
+            return self._wells_spec()
         ranges = dict(PRIOR)
         fixed: dict[str, Any] = {"omega_c": OMEGA_C}
         if self.depth is not None:
@@ -116,6 +119,29 @@ class CoverageSet:
             tau_surface=True)
 
 
+    def _wells_spec(self) -> CampaignSpec:
+        """Draws of the prior of wells (:data:`WELLS_PRIOR`): each its own well, friction pair
+        and set-point."""
+        from harness.campaign_wells import CampaignWells
+
+        long = self.observer_n > 0 and any(method(m).record == "long" for m in self.methods)
+        prior = {"n": self.n, "seed": self.sampling_seed, **WELLS_PRIOR}
+        return CampaignSpec(
+            name=f"coverage-{self.name}",
+            description=(f"interval {self.role} set: {self.n} draws of the prior of wells "
+                         f"(harness.well_prior, seed {self.sampling_seed}), {SNR_DB:g} dB"),
+            wells=CampaignWells.from_value({"prior": prior}), seeds=[0],
+            noise=NoiseSpec(snr_db=SNR_DB),
+            stop_time=OBSERVER_DURATION if long else SHORT_DURATION, sample_rate=SAMPLE_RATE,
+            tau_surface=True)
+
+
+#: The prior of wells of the cross-well sets: harness.well_prior's, the steel's shear modulus
+#: widened to the effective 61-67 GPa of the project's own wells (examples/, Well B).
+WELLS_PRIOR: dict[str, Any] = {"shear_modulus": [60e9, 81e9]}
+#: Every method with an interval, for the cross-well sets.
+INTERVAL_METHODS = ("observer", "rdf", "ml", "hybrid", "startup", "baseline")
+
 #: The study's sets: independent sampling and noise seeds, never the main job's noise seeds
 #: 0..74 nor the ML datasets' (100000-400000 + i).
 SETS: dict[str, CoverageSet] = {s.name: s for s in (
@@ -125,6 +151,9 @@ SETS: dict[str, CoverageSet] = {s.name: s for s in (
     CoverageSet("calibration-case-depth", "calibration", 300, 1303, 710_000, 0, ("ml",), 2500.0,
                 "case_depth"),
     CoverageSet("test-case-depth", "test", 300, 1304, 810_000, 0, ("ml",), 2500.0, "case_depth"),
+    CoverageSet("wells-calibration", "calibration", 300, 1311, 730_000, 300, ("observer",),
+                wells=True),
+    CoverageSet("wells-test", "test", 300, 1312, 830_000, 300, INTERVAL_METHODS, wells=True),
 )}
 
 
@@ -172,6 +201,7 @@ class CoverageRun:
                 estimates[s.method] = s.document(rec).to_dict()
         return {"index": run.index, "seed": seed, "point": run.point,
                 "true": record.true_friction, "duration": record.duration,
+                "classes": (record.meta.get("well") or {}).get("classes"),
                 "bit_min_late": float(np.min(truth.omega_bit[late])),
                 "string_min_late": float(np.min(truth.min_omega[late])),
                 "estimates": estimates}
@@ -312,6 +342,18 @@ def coverage_cells(docs: Sequence[dict[str, Any]], set_name: str) -> list[Covera
     return cells
 
 
+def class_cells(docs: Sequence[dict[str, Any]], set_name: str) -> list[CoverageCell]:
+    """:func:`coverage_cells` of each well class of a cross-well set (``set (class)``): the
+    draws' ``classes`` (trajectory vertical / deviated / horizontal, depth shallow / deep,
+    normal force gravity / softString, :mod:`harness.well_prior`)."""
+    groups: dict[str, list[dict[str, Any]]] = {}
+    for d in docs:
+        for key, value in (d.get("classes") or {}).items():
+            groups.setdefault(f"{key} {value}", []).append(d)
+    return [c for name, group in sorted(groups.items())
+            for c in coverage_cells(group, f"{set_name} ({name}, {len(group)} draws)")]
+
+
 def coverage_table(cells: Sequence[CoverageCell]) -> str:
     """The coverage table (Markdown)."""
     L = ["| set | estimator | parameter | records | refused | returned | not identified | "
@@ -346,11 +388,14 @@ def run_study(out: str | os.PathLike, *, calibrate: bool = False,
             if SETS[n].role == "test":
                 docs = run_set(SETS[n], out, client=client, compute=compute)
                 cells += coverage_cells(docs, n)
+                if SETS[n].wells:
+                    cells += class_cells(docs, n)
     (out / "coverage.json").write_text(json.dumps(
         {"command": command, "calibration_digest": calibration_digest(),
          "cells": [dict(c.__dict__, coverage=c.coverage) for c in cells]}, indent=1) + "\n")
     return cells
 
 
-__all__ = ["PRIOR", "SETS", "CoverageCell", "CoverageRun", "CoverageSet", "coverage_cells",
+__all__ = ["PRIOR", "SETS", "CoverageCell", "CoverageRun", "CoverageSet", "class_cells",
+           "coverage_cells",
            "coverage_table", "fit_calibrations", "run_set", "run_study", "scores"]
