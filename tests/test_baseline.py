@@ -46,6 +46,27 @@ def test_steady_rotation_gives_the_true_kinetic_factor(steady):
     assert lo <= 0.2 <= hi and hi - lo < 0.01 * 0.2
 
 
+def test_a_soft_string_factor_of_a_string_of_another_normal_force_is_withheld():
+    """Steady rotation on the gravity plant (150 rpm, mu_k 0.2): the record's own normal force
+    gives the true factor, and the soft-string force (about 30% more on Well B,
+    docs/baseline.md) another one. The baseline must not return that one as mu_k with its
+    0.25% interval: it withholds it, naming both factors and the way to the right one."""
+    import re
+
+    rec = harness.simulate({"mu_s": 0.3, "mu_k": 0.2, "bitDepth": 2200.0}, 90.0,
+                           inputs=lambda t: {"omega_sp": 150 * RPM})
+    own = estimate(rec, BaselineConfig(normal_force="record"))
+    assert own.mu_k == pytest.approx(0.2, rel=0.005)
+    est = estimate(rec)
+    assert est.mu_k is None and est.intervals == {}
+    why = est.reasons["mu_k"]
+    assert "normal force decides" in why and "normal_force='record'" in why, why
+    soft, record_model = (float(x) for x in re.findall(r"(\d\.\d{4})", why)[:2])
+    assert record_model == pytest.approx(own.mu_k, abs=1e-4)
+    assert abs(soft / 0.2 - 1) > 0.05 and soft == pytest.approx(
+        est.diagnostics["mu_k_unidentified"], abs=1e-4)
+
+
 def without(rec, name):
     """The record without the parameter ``name`` in its metadata."""
     return replace(rec, parameters={k: v for k, v in rec.parameters.items() if k != name},

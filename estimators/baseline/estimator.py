@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from harness.record import Record
+from harness.well import Well
 
 from ..base import EstimationError, Findings, FrictionEstimate
 from ..checks import Requirements, check_record, well_of
@@ -45,6 +46,9 @@ STOP_SHARE = 0.5
 MAX_DEPTH_CHANGE = 1.0
 #: The bit is on bottom within this distance of the hole bottom [m].
 ON_BOTTOM = 1.0
+#: The soft-string factor and the record's own model's may differ by this share [-] (four times
+#: the model's own error) before the factor stops being this string's mu_k.
+MODEL_TOLERANCE = 4 * SYSTEMATIC
 #: Why mu_s is None.
 SINGLE_FACTOR = ("a single friction factor: the mean rotating torque gives one factor, which "
                  "cannot tell static from kinetic friction")
@@ -136,6 +140,27 @@ def check_one_state(record: Record, sel: np.ndarray) -> None:
                     "mean; the baseline reads off-bottom rotation only")
 
 
+def model_mismatch(mu: float, coulomb_torque: float, used: Well, own: Well) -> str:
+    """Why the factor ``mu`` of the normal force ``used`` is not the string's mu_k: the
+    record's ``own`` model (its well's ``normalForceModel``) puts a Coulomb integral under the
+    same torque that gives a factor more than :data:`MODEL_TOLERANCE` away; "" if none.
+
+    A factor absorbs every error of its normal force (on a near-vertical well the soft-string
+    force, tension times curvature, is several times the gravity model's), so a confident
+    soft-string factor of a string that the record says is another model is a wrong number.
+    """
+    if used.normal_force_model == own.normal_force_model:
+        return ""
+    mu_own = coulomb_torque / own.coulomb_integral()
+    if abs(mu - mu_own) <= MODEL_TOLERANCE * abs(mu_own):
+        return ""
+    return (f"the normal force decides the factor: the soft-string force (the industry "
+            f"practice) gives {mu:.4f}, the record's own {own.normal_force_model} model "
+            f"{mu_own:.4f} ({100 * (mu / mu_own - 1):+.0f}%, more than the "
+            f"{100 * MODEL_TOLERANCE:g}% the model allows): the string's mu_k is the one of "
+            "its own normal force; BaselineConfig(normal_force='record') estimates with it")
+
+
 def min_duration(config: BaselineConfig | None, well: Any, sample_rate: float) -> float:
     """The shortest record [s] :func:`estimate` can accept: the settling after the start-up
     (the start-up itself comes on top; its length shows only in the record) and two samples."""
@@ -152,7 +177,9 @@ def estimate(record: Record, config: BaselineConfig | None = None) -> FrictionEs
         ``mu_k`` the calibrated factor; ``mu_s`` and ``omega_c`` None. Diagnostics: the window,
         the torque channel, the mean torque, the damping torque, the Coulomb integral C of the
         soft-string normal force, ``torque_oscillation`` and how the interval was made;
-        ``reasons["mu_s"]`` says why mu_s is None. The 90% interval of mu_k: the mean's
+        ``reasons["mu_s"]`` says why mu_s is None; mu_k is None with a reason in stick-slip
+        and where the soft-string factor and the record's own normal-force model's differ by
+        more than :data:`MODEL_TOLERANCE` (:func:`model_mismatch`). The 90% interval of mu_k: the mean's
         standard error (Newey-West over 4 travel times) and the model's 0.25%; in stick-slip
         it spans the torque's 5-95% swing, since the mean cannot place the kinetic torque.
 
@@ -174,7 +201,6 @@ def estimate(record: Record, config: BaselineConfig | None = None) -> FrictionEs
     tau = np.asarray(record.channel(channel), dtype=float)
     start, end = cfg.window or (startup_end(t, w, cfg.settle), float(t[-1]))
     sel = (t >= start) & (t <= end)
-    check_one_state(record, sel)
     if sel.sum() < 2 or not end > start:
         why = ("" if cfg.window else
                f"the record lasts {t[-1] - t[0]:g} s; the baseline needs at least the start-up "
@@ -182,6 +208,7 @@ def estimate(record: Record, config: BaselineConfig | None = None) -> FrictionEs
                "them: ")
         raise EstimationError(f"{why}the averaging window {start:.1f}-{end:.1f} s holds no "
                               f"samples (record {t[0]:.1f}-{t[-1]:.1f} s)")
+    check_one_state(record, sel)
     omega_mean = float(w[sel].mean())
     if not omega_mean > 0.0:
         raise EstimationError(f"the string does not rotate in the window (mean omega_td "
@@ -190,7 +217,7 @@ def estimate(record: Record, config: BaselineConfig | None = None) -> FrictionEs
     if cfg.normal_force not in ("softString", "record"):
         raise EstimationError(f"normal_force must be 'softString' or 'record', got "
                               f"{cfg.normal_force!r}")
-    well = well_of(record, "the baseline")
+    well = record_well = well_of(record, "the baseline")
     if cfg.normal_force == "softString" and well.normal_force_model != "softString":
         # the soft-string force buoys the string: the mud density must be the record's, never
         # the Well class's default
@@ -219,6 +246,9 @@ def estimate(record: Record, config: BaselineConfig | None = None) -> FrictionEs
     # averages out: judged on the window's second half
     late = torque_oscillation(t, tau, 0.5 * (start + end))
     found = Findings({"mu_k": float(mu)})
+    model_reason = model_mismatch(mu, tau_mean - damping, well, record_well)
+    if model_reason:
+        found.withhold("mu_k", model_reason)
     if not late.steady:
         # in stick-slip the mean torque is not the kinetic torque: the kinetic torque lies
         # somewhere in the torque's swing, which the mean cannot place (docs/baseline.md)
