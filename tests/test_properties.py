@@ -100,7 +100,14 @@ def test_drillstring_outputs_finite_energy_bounded_stuck_fraction_in_unit_interv
     assert np.all(res["min_omega"] <= res["omega_bit"]), params
     energy, work = res["energy"], _motor_work(res)
     assert energy.min() >= 0.0, params
-    assert np.all(energy <= 1.01 * work + 1e-9), (float(np.max(energy - work)), params)
+    # passivity over [t1, t] for every t: the trapezoid starts from the first output step,
+    # since a set-point step makes tau_m jump right after t = 0 (its output there is 0), and
+    # the first interval's trapezoid misses up to half that step's work (4.6% of it with
+    # setpointTimeConstant 0, kp 38000: 21.8 J against 22.8 J of energy at 0.01 s; at a
+    # 0.001 s output step the work is 22.79 J)
+    gained, done = energy[1:] - energy[1], work[1:] - work[1]
+    assert np.all(gained <= 1.01 * done + 1e-9), (float(np.max(gained - done)), params)
+    assert energy[1] <= 2.0 * work[1] + 1e-9, (float(energy[1]), float(work[1]), params)
 
 
 @lru_cache(maxsize=None)
