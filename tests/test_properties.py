@@ -82,9 +82,14 @@ def physical_parameters(draw: st.DrawFn) -> dict[str, Any]:
     return p
 
 
+def _power(res: RunOutput) -> np.ndarray:
+    """|tau_m*omega_td|, the motor's power at the output steps [W]."""
+    return np.abs(res["tau_m"] * res["omega_td"])
+
+
 def _motor_work(res: RunOutput) -> np.ndarray:
     """Cumulative work of the motor on string and top drive, trapezoid of |tau_m*omega_td|."""
-    power = np.abs(res["tau_m"] * res["omega_td"])
+    power = _power(res)
     steps = 0.5 * (power[1:] + power[:-1]) * np.diff(res.time)
     return np.concatenate([[0.0], np.cumsum(steps)])
 
@@ -100,14 +105,13 @@ def test_drillstring_outputs_finite_energy_bounded_stuck_fraction_in_unit_interv
     assert np.all(res["min_omega"] <= res["omega_bit"]), params
     energy, work = res["energy"], _motor_work(res)
     assert energy.min() >= 0.0, params
-    # passivity over [t1, t] for every t: the trapezoid starts from the first output step,
-    # since a set-point step makes tau_m jump right after t = 0 (its output there is 0), and
-    # the first interval's trapezoid misses up to half that step's work (4.6% of it with
-    # setpointTimeConstant 0, kp 38000: 21.8 J against 22.8 J of energy at 0.01 s; at a
-    # 0.001 s output step the work is 22.79 J)
-    gained, done = energy[1:] - energy[1], work[1:] - work[1]
-    assert np.all(gained <= 1.01 * done + 1e-9), (float(np.max(gained - done)), params)
-    assert energy[1] <= 2.0 * work[1] + 1e-9, (float(energy[1]), float(work[1]), params)
+    # passivity, up to the trapezoid's own error: within a step in which the power is
+    # monotone the true work lies between the rectangle rules, at most h*|dP|/2 from the
+    # trapezoid (a set-point step makes tau_m jump after t = 0, its output there being 0:
+    # 21.8 J of trapezoid against 22.8 J of energy at 0.01 s, 22.79 J of work at 0.001 s)
+    slack = np.concatenate([[0.0], np.cumsum(0.5 * np.abs(np.diff(_power(res))) *
+                                             np.diff(res.time))])
+    assert np.all(energy <= 1.01 * work + slack + 1e-9), (float(np.max(energy - work)), params)
 
 
 @lru_cache(maxsize=None)
