@@ -86,6 +86,10 @@ def window_job(well: str, seed: int, snr: float, rate: float, k: int) -> dict[st
             "half_width": d.get("half_width"),
             "raw": {"mu_s": d.get("mu_s_unidentified"), "mu_k": d.get("mu_k_unidentified")},
             "drive": d.get("drive"), "reason": est.reasons.get("mu_k"),
+            "reason_s": est.reasons.get("mu_s"), "head_cost": d.get("head_cost"),
+            "bound": d.get("likelihood_bound"),
+            "rows": [{k: np.asarray(r[k]).tolist() for k in ("grid", "cost", "fixed")}
+                     for r in d.get("rows") or []],
             "seconds": time.perf_counter() - t0, "evaluations": d.get("evaluations")}
 
 

@@ -156,7 +156,8 @@ def _fits(record: Record, cfg: StartupConfig) -> tuple[WindowFit | None, dict[st
     for drive in cfg.drives:
         if why.get(drive):
             continue
-        fit, failed = safe_fit(WindowReplay(record, drive, cfg.fmu), coulomb, damping, k_t)
+        fit, failed = safe_fit(WindowReplay(record, drive, cfg.fmu), coulomb, damping, k_t,
+                               cfg.ratio_max)
         if fit is None:
             why[drive] = failed
             continue
@@ -205,13 +206,16 @@ def estimate(record: Record, config: StartupConfig | None = None) -> FrictionEst
             f"{d}: {w}" for d, w in why.items() if w)
         found.withhold(("mu_s", "mu_k"), reason)
     else:
+        if fit.mu_s_edge:
+            found.withhold("mu_s", fit.mu_s_edge)
         cal = cfg.calibration if cfg.calibration is not None else shipped(CALIBRATION)
         scales = interval_scales(fit)
         intervals = {k: cal.interval(calibrated_name(k, fs), v, scales[k]) for k, v in
-                     (("mu_s", fit.mu_s), ("mu_k", fit.mu_k))}
+                     (("mu_s", fit.mu_s), ("mu_k", fit.mu_k)) if k not in found.reasons}
     values = found.returned
     diag = {"drive": fit.drive if fit else None, "drives": {d: w for d, w in why.items() if w},
             "head_cost": best.head_cost if best else None,
+            "likelihood_bound": best.bound if best else None,
             "misfit": best.misfit if best else None, "t_on": best.t_on if best else None,
             "evaluations": sum(f.evaluations for f in tried),
             "torque_and_drag_guess": best.guess if best else None,

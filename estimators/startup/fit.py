@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from harness.fmu import FmuError
+from harness.model_variables import plant_variable
 
 from ..scan import CHI2_90, CostCache, ScannedRow, best_plateau, fine_grid
 from .replay import CONTROLLER_STEP, WindowReplay
@@ -40,6 +41,10 @@ FINE_RATIO_HALF = 0.12
 RATIO_MIN = 1.04
 #: Share of the row's contrast a plateau may rise above its minimum.
 PLATEAU = 0.02
+#: Rounds of (coarse row, switch-on instant) at most.
+ONSET_ROUNDS = 3
+#: The largest mu_s the plant takes (its model description's maximum) [-].
+MU_S_MAX = float(plant_variable("mu_s").max or math.inf)
 
 
 @dataclass
@@ -66,6 +71,11 @@ class WindowFit:
         Replays run.
     guess : float
         The torque-and-drag guess of mu_k [-].
+    bound : float
+        The likelihood-ratio bound of the 90% sets, in cost units (all channels) [-].
+    mu_s_edge : str
+        Why mu_s is not bounded: its likelihood set reaches the largest mu_s tried (the ratio
+        ``ratio_max``, or the plant's maximum of mu_s); "" when it is bounded.
     """
 
     drive: str
@@ -79,6 +89,8 @@ class WindowFit:
     rows: list[ScannedRow] = field(default_factory=list)
     evaluations: int = 0
     guess: float = 0.0
+    bound: float = 0.0
+    mu_s_edge: str = ""
 
 
 def torque_and_drag_guess(rep: WindowReplay, coulomb: float, damping: float, k_t: float) -> float:
@@ -89,14 +101,19 @@ def torque_and_drag_guess(rep: WindowReplay, coulomb: float, damping: float, k_t
     return max(1e-3, (float(np.mean(rep.record.tau_m[tail])) - k_t * w * damping) / coulomb)
 
 
+def onset_grid(centre: float, half: float, step: float) -> np.ndarray:
+    """Trial switch-on instants ``centre +- half`` in ``step`` [s], never before the window's
+    start (a window whose motion shows from its first sample has its first motion at 0)."""
+    return np.unique(np.clip(np.arange(centre - half, centre + half + 1e-9, step), 0.0, None))
+
+
 def _onset(rep: WindowReplay, mu_s: float, mu_k: float, centre: float, half: float,
            step: float) -> float:
     """The switch-on instant that fits the head best on ``centre +- half`` in ``step`` [s]
     (the controller drive; the speed drive imposes the measured start)."""
     if rep.drive != "controller":
         return rep.t_on
-    grid = np.arange(centre - half, centre + half + 1e-9, step)
-    grid = grid[grid >= 0.0]
+    grid = onset_grid(centre, half, step)
     costs = [rep.head_cost(mu_s, mu_k, float(t)) for t in grid]
     return float(grid[int(np.argmin(costs))])
 
@@ -139,7 +156,29 @@ def _secant(rep: WindowReplay, ratio: float, mu_k: float, rel: float,
 
 
 def _row(costs: CostCache, mu_k: float, ratios: np.ndarray) -> ScannedRow:
-    return costs.row(mu_k, mu_k * ratios[ratios >= RATIO_MIN])
+    """The head's costs along mu_s = ratios*mu_k, the ratios from :data:`RATIO_MIN` and mu_s
+    up to :data:`MU_S_MAX`."""
+    mu_s = mu_k * ratios[ratios >= RATIO_MIN]
+    mu_s = mu_s[mu_s <= MU_S_MAX]
+    if mu_s.size == 0:
+        raise ValueError(f"mu_k = {mu_k:.3g} leaves no mu_s between {RATIO_MIN:g} mu_k and "
+                         f"the plant's maximum {MU_S_MAX:g}")
+    return costs.row(mu_k, mu_s)
+
+
+def edge_of(row: ScannedRow, hull_top: float, ratio_max: float) -> str:
+    """Why mu_s is not bounded above when the likelihood set of ``row`` reaches ``hull_top``
+    [-], or "" (:attr:`WindowFit.mu_s_edge`): the set holds the row's last trial, and that
+    trial is the last of the range (within one fine step)."""
+    top = min(ratio_max * row.fixed, MU_S_MAX)
+    last = float(row.grid.max())
+    if hull_top < last or last < top - FINE_RATIO_STEP * row.fixed:
+        return ""
+    limit = (f"the plant's maximum {MU_S_MAX:g}" if top == MU_S_MAX else
+             f"ratio_max = {ratio_max:g} times mu_k; StartupConfig(ratio_max=...) tries "
+             "further")
+    return (f"the fit does not bound mu_s: it fits as well up to the largest value tried, "
+            f"{top:.3f} ({limit})")
 
 
 def _likelihood_set(row: ScannedRow, bound: float) -> tuple[float, float]:
@@ -163,11 +202,17 @@ def fit_window(rep: WindowReplay, coulomb: float, damping: float, k_t: float,
     rep.t_on = _onset(rep, 1.5 * guess, guess, rep.t_on - 0.5 * dt, 0.75 * dt,
                       max(CONTROLLER_STEP, 0.1 * dt))
     mu_k1, _ = _secant(rep, 1.5, guess, 0.04)
-    coarse = CostCache(lambda ms, mk: rep.head_cost(ms, mk)).row(
-        mu_k1, mu_k1 * np.arange(RATIO_MIN, ratio_max + 1e-9, COARSE_RATIO_STEP))
-    ratio = coarse.plateau(PLATEAU) / mu_k1
-    rep.t_on = _onset(rep, ratio * mu_k1, mu_k1, rep.t_on, max(0.15, 0.1 * dt),
-                      CONTROLLER_STEP)
+    # the coarse row again when the instant moved: a row costed at a wrong instant is the
+    # instant's error, nearly flat in mu_s, and its plateau says nothing of mu_s
+    for _ in range(ONSET_ROUNDS):
+        coarse = _row(CostCache(lambda ms, mk: rep.head_cost(ms, mk)), mu_k1,
+                      np.arange(RATIO_MIN, ratio_max + 1e-9, COARSE_RATIO_STEP))
+        ratio = coarse.plateau(PLATEAU) / mu_k1
+        t_on = rep.t_on
+        rep.t_on = _onset(rep, ratio * mu_k1, mu_k1, rep.t_on, max(0.15, 0.1 * dt),
+                          CONTROLLER_STEP)
+        if abs(rep.t_on - t_on) < 0.5 * CONTROLLER_STEP:
+            break
     costs = CostCache(lambda ms, mk: rep.head_cost(ms, mk))
     mu_k2, slope = _secant(rep, ratio, mu_k1, 0.02)
     half_k = (Z90 * math.sqrt(2.0) * rep.tail_sigma() / abs(slope) if math.isfinite(slope)
@@ -183,20 +228,22 @@ def fit_window(rep: WindowReplay, coulomb: float, damping: float, k_t: float,
     mu_s = 0.5 * (lo_c + hi_c) if hi_c > lo_c else best_plateau(rows[0].grid, rows[0].cost,
                                                                 PLATEAU)
     hull = [_likelihood_set(r, bound) for r in rows]
+    edge = max((edge_of(r, h[1], ratio_max) for h, r in zip(hull, rows)), key=len)
     return WindowFit(rep.drive, float(mu_s), float(mu_k2),
                      (min(h[0] for h in hull), max(h[1] for h in hull)),
                      (mu_k2 - half_k, mu_k2 + half_k), best / n_ch,
                      rep.relative_misfit(float(mu_s), float(mu_k2)), rep.t_on,
-                     [coarse, *rows], rep.evaluations, guess)
+                     [coarse, *rows], rep.evaluations, guess, bound, edge)
 
 
-def safe_fit(rep: WindowReplay, coulomb: float, damping: float,
-             k_t: float) -> tuple[WindowFit | None, str]:
+def safe_fit(rep: WindowReplay, coulomb: float, damping: float, k_t: float,
+             ratio_max: float) -> tuple[WindowFit | None, str]:
     """:func:`fit_window`, or None and why a replay failed."""
     try:
-        return fit_window(rep, coulomb, damping, k_t), ""
+        return fit_window(rep, coulomb, damping, k_t, ratio_max), ""
     except (FmuError, ValueError) as exc:
         return None, f"a replay failed: {' '.join(str(exc).split())}"
 
 
-__all__ = ["WindowFit", "Z90", "fit_window", "safe_fit", "torque_and_drag_guess"]
+__all__ = ["MU_S_MAX", "WindowFit", "Z90", "fit_window", "onset_grid", "safe_fit",
+           "torque_and_drag_guess"]
