@@ -138,3 +138,20 @@ def _sidecar(name: str):
     from estimators.ml.model_io import MODELS_DIR
 
     return MODELS_DIR / f"{name}{CALIBRATION_SUFFIX}"
+
+
+def test_the_cross_well_sets_draw_a_well_each_and_never_join_well_b_s_calibration(tmp_path):
+    """wells-test draws its own well per record from the prior of wells (other bit depths,
+    surveys and strings, a 600 s record for the observer), is left out of the default study,
+    and a calibration of the observer from Well B's set and the cross-well set at once is
+    refused before any work, naming both."""
+    from workflows.coverage import SETS, fit_calibrations
+
+    spec = SETS["wells-test"].spec()
+    runs = spec.runs()[:6]
+    depths = {r.start_values["bitDepth"] for r in runs}
+    assert len(runs) == 6 and len(depths) == 6 and spec.stop_time == 600.0
+    assert all(1000.0 <= d <= 6000.0 for d in depths)
+    with pytest.raises(ValueError, match="observer's calibration would be fitted from two "
+                                         "sets, calibration and wells-calibration"):
+        fit_calibrations(tmp_path, sets=["calibration", "wells-calibration"])

@@ -267,19 +267,29 @@ def fit_calibrations(out: str | os.PathLike, command: str | None = None,
     from estimators.calibration import IntervalCalibration
 
     written = []
-    for cset in (resolve(s) for s in SETS.values()
-                 if s.role == "calibration" and (sets is None or s.name in sets)):
+    chosen = [resolve(s) for s in SETS.values()
+              if s.role == "calibration" and (s.name in sets if sets is not None else not s.wells)]
+    fitted: dict[str, str] = {}
+    for cset in chosen:
+        for name in cset.methods:
+            if name in fitted and method(name).calibrated is not None:
+                raise ValueError(f"{name}'s calibration would be fitted from two sets, "
+                                 f"{fitted[name]} and {cset.name}: name one with --set")
+            fitted[name] = cset.name
+    for cset in chosen:
         docs = documents(set_folder(Path(out), cset), cset.spec())
         for name in cset.methods:
             m = method(name)
             if m.calibrated is None:
                 continue
             sc = scores(docs, name)
-            prov = {"set": cset.name, "prior": PRIOR, "depth": cset.depth, "draws": len(docs),
+            prov = {"set": cset.name, "prior": {"wells": WELLS_PRIOR} if cset.wells else PRIOR,
+                    "depth": cset.depth, "draws": len(docs),
                     "sampling_seed": cset.sampling_seed, "noise_seeds": [
                         cset.noise_seed0, cset.noise_seed0 + cset.n - 1], "snr_db": SNR_DB,
                     "record_s": m.record_length, "command": command,
-                    "well": "Well B, 60 rpm, omega_c 14 rpm"}
+                    "well": ("the prior of wells (harness.well_prior)" if cset.wells
+                             else "Well B, 60 rpm, omega_c 14 rpm")}
             cal = IntervalCalibration.fit(name, sc, {p: m.calibrated.scale_text for p in sc},
                                           provenance=prov)
             path = m.calibration_path(m.setup(network=cset.model()))
@@ -371,25 +381,35 @@ def coverage_table(cells: Sequence[CoverageCell]) -> str:
 def run_study(out: str | os.PathLike, *, calibrate: bool = False,
               compute: ComputeOptions = ComputeOptions(), sets: Sequence[str] | None = None,
               command: str | None = None,
-              say: Callable[[str], None] = print) -> list[CoverageCell]:
+              say: Callable[[str], None] = print,
+              draws: int | None = None) -> list[CoverageCell]:
     """``calibrate``: run the calibration sets and fit the calibration files; then (always)
-    run the test sets and return their coverage cells."""
+    run the test sets and return their coverage cells. ``draws``: only each test set's first
+    ``draws`` draws (a set of its own, ``{name}-first{draws}``: a quicker look, not the
+    study)."""
     out = Path(out)
+    # the cross-well sets only when named: their calibration would replace Well B's
     names = list(sets) if sets else [n for n, s in SETS.items()
-                                     if calibrate or s.role == "test"]
+                                     if (calibrate or s.role == "test") and not s.wells]
+    if draws is not None and calibrate:
+        raise ValueError("draws: a part of the test sets only, never a calibration")
     cells: list[CoverageCell] = []
     with compute.client() as client:
         if calibrate:
             for n in names:
                 if SETS[n].role == "calibration":
                     run_set(SETS[n], out, client=client, compute=compute)
-            fit_calibrations(out, command, say, [n for n in names if SETS[n].role == "calibration"])
+            fit_calibrations(out, command, say,
+                             [n for n in names if SETS[n].role == "calibration"])
         for n in names:
             if SETS[n].role == "test":
-                docs = run_set(SETS[n], out, client=client, compute=compute)
-                cells += coverage_cells(docs, n)
-                if SETS[n].wells:
-                    cells += class_cells(docs, n)
+                cset = SETS[n] if draws is None else replace(
+                    SETS[n], name=f"{n}-first{draws}", n=min(draws, SETS[n].n),
+                    observer_n=min(draws, SETS[n].observer_n))
+                docs = run_set(cset, out, client=client, compute=compute)
+                cells += coverage_cells(docs, cset.name)
+                if cset.wells:
+                    cells += class_cells(docs, cset.name)
     (out / "coverage.json").write_text(json.dumps(
         {"command": command, "calibration_digest": calibration_digest(),
          "cells": [dict(c.__dict__, coverage=c.coverage) for c in cells]}, indent=1) + "\n")
