@@ -57,6 +57,12 @@ from typing import Callable, Iterable, Literal, Sequence
 
 import numpy as np
 
+from harness.model_variables import plant_variable
+
+#: The largest mu_s DrillString.fmu takes (its model description's maximum) [-]: a trial above
+#: it fails in the plant, so no row goes there.
+MU_S_MAX = float(plant_variable("mu_s").max or math.inf)
+
 #: chi2 with one degree of freedom at 0.90: the likelihood-ratio bound of a 90% interval,
 #: times 1/N_eff for a cost that is -2 log-likelihood / N.
 CHI2_90 = 2.705543454095404
@@ -323,5 +329,5 @@ class Scan:
                           self.costs.evaluations)
 
 
-__all__ = ["CHI2_90", "Cost", "CostCache", "Scan", "ScanResult", "ScannedRow", "best_plateau",
+__all__ = ["CHI2_90", "MU_S_MAX", "Cost", "CostCache", "Scan", "ScanResult", "ScannedRow", "best_plateau",
            "coarse_grid", "extended_row", "fine_grid", "likelihood_hull"]

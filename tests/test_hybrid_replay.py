@@ -145,3 +145,16 @@ def test_the_hybrid_takes_the_replay_where_it_applies_and_reports_it():
     without = estimate(rec, HybridConfig(sources=(ML_SOURCE,)))
     assert without.diagnostics["sources"]["mu_s"] == ML_SOURCE
     assert np.isfinite(est.diagnostics["replay"]["runtime"])
+
+
+def test_high_friction_stays_inside_the_plants_range_of_mu_s():
+    """mu_k 0.45: the coarse row up to 2.5 mu_k would ask the plant for mu_s up to 1.13, above
+    its maximum of 1, and every replay failed; the row stops at the maximum and the replay
+    finds mu_s (noise-free, within half a percent as on the paper's cases)."""
+    from estimators.scan import MU_S_MAX
+
+    rec = harness.simulate(dict(CASES["1"].start_values, mu_s=0.75, mu_k=0.45), 120.0)
+    fit = _fit(rec)
+    assert fit.mu_s == pytest.approx(0.75, rel=0.005), fit.reason
+    assert fit.interval[0] <= 0.75 <= fit.interval[1]
+    assert max(float(np.max(r.grid)) for r in fit.coarse.values()) <= MU_S_MAX

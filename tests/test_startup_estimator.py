@@ -11,7 +11,8 @@ import pytest
 
 import harness
 from estimators.startup import estimate
-from estimators.startup.fit import MU_S_MAX, onset_grid
+from estimators.scan import MU_S_MAX
+from estimators.startup.fit import onset_grid
 from harness.noise import NoiseSpec
 from harness.units import RPM
 

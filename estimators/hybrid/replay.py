@@ -76,7 +76,7 @@ from harness.record import Record
 from ..base import EstimationError
 from ..checks import Requirements, check_record
 from ..noise_level import NoiseLevel, band_shape, band_share, noise_level
-from ..scan import CHI2_90, CostCache, Scan, ScannedRow
+from ..scan import CHI2_90, MU_S_MAX, CostCache, Scan, ScannedRow
 from .combine import Candidate
 
 REPLAY_SOURCE = "replay | mu_k"
@@ -376,8 +376,10 @@ def start_up(record: Record, cfg: ReplayConfig, runner: FmuRunner | None = None)
 def _coarse_grid(mu_k: float, cfg: ReplayConfig) -> np.ndarray:
     """mu_s from mu_k + coarse_step to ratio_max * mu_k [-]. np.arange accumulates the step
     (its values differ from :func:`estimators.scan.coarse_grid`'s in the last bit), kept so
-    that the replay's numbers stay those measured in docs/hybrid.md."""
+    that the replay's numbers stay those measured in docs/hybrid.md. Never above the plant's
+    maximum of mu_s (a mu_k above 0.4 took the row past it, and every replay failed)."""
     grid = np.arange(mu_k + cfg.coarse_step, cfg.ratio_max * mu_k + 1e-12, cfg.coarse_step)
+    grid = grid[grid <= MU_S_MAX]
     if grid.size < 3:
         raise EstimationError(f"mu_k = {mu_k:.4g} leaves fewer than 3 coarse trial values")
     return grid

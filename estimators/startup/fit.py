@@ -26,9 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from harness.fmu import FmuError
-from harness.model_variables import plant_variable
 
-from ..scan import CHI2_90, CostCache, ScannedRow, best_plateau, fine_grid
+from ..scan import CHI2_90, MU_S_MAX, CostCache, ScannedRow, best_plateau, fine_grid
 from .replay import CONTROLLER_STEP, WindowReplay
 
 #: z of a two-sided 90% interval.
@@ -43,8 +42,6 @@ RATIO_MIN = 1.04
 PLATEAU = 0.02
 #: Rounds of (coarse row, switch-on instant) at most.
 ONSET_ROUNDS = 3
-#: The largest mu_s the plant takes (its model description's maximum) [-].
-MU_S_MAX = float(plant_variable("mu_s").max or math.inf)
 
 
 @dataclass
@@ -245,5 +242,5 @@ def safe_fit(rep: WindowReplay, coulomb: float, damping: float, k_t: float,
         return None, f"a replay failed: {' '.join(str(exc).split())}"
 
 
-__all__ = ["MU_S_MAX", "WindowFit", "Z90", "fit_window", "onset_grid", "safe_fit",
+__all__ = ["WindowFit", "Z90", "fit_window", "onset_grid", "safe_fit",
            "torque_and_drag_guess"]
