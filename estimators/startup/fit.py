@@ -7,12 +7,15 @@ The search, a direct use of :mod:`estimators.scan` in the (mu_s, mu_k) plane:
 2. mu_k from the tail: the mean motor torque of the replay against the window's, solved by a
    secant along mu_s/mu_k = 1.5 from the torque-and-drag guess (mean torque less the damping
    torque, over the Coulomb integral); the tail's mean holds mu_k, its stick-slip hardly mu_s;
-3. mu_s from the head: a coarse row of mu_s/mu_k from 1.04 to ``ratio_max`` at that mu_k,
-   its best plateau; then mu_k again by the secant at that ratio;
+3. mu_s from the head: a coarse row of mu_s/mu_k from 1.04 to ``ratio_max`` at that mu_k
+   (never above the plant's maximum of mu_s), its best plateau, and (controller drive) the
+   instant refitted there; the row is costed again while the instant moves (a row costed at
+   a wrong instant is nearly flat in mu_s); then mu_k again by the secant at that ratio;
 4. fine rows of mu_s around the coarse ratio at mu_k and at the ends of mu_k's interval; the
    estimate of mu_s is the midpoint of the central row's likelihood set, its interval the
    hull of the rows' sets (:func:`estimators.scan.likelihood_hull`'s rule: mu_k's
-   uncertainty carried into mu_s whole).
+   uncertainty carried into mu_s whole); a set that reaches the largest mu_s tried does not
+   bound mu_s (:attr:`WindowFit.mu_s_edge`).
 
 mu_k's interval: the tail mean's standard error (block means; both the window and the replay
 carry it, hence sqrt 2) over the secant's slope, times z_90. Both intervals are then scaled by
