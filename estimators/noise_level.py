@@ -175,3 +175,14 @@ def _fit_band(k: np.ndarray, s: np.ndarray, fs: float, info: dict) -> NoiseLevel
             best = (err, float(fb), math.exp(log_sigma))
     _, fb, sigma = best
     return NoiseLevel(sigma, fb, True, **info)
+
+
+def snr_db(x: np.ndarray, sample_rate: float = 100.0) -> float:
+    """Signal-to-noise ratio of a record channel sampled at ``sample_rate`` [Hz] [dB]: mean
+    square over the noise variance (white or band-limited, :func:`noise_level`; inf when no
+    noise is found)."""
+    sigma = noise_level(x, sample_rate).sigma
+    power = float(np.mean(np.square(x)))
+    if sigma <= 0.0:
+        return math.inf
+    return 10.0 * math.log10(power / sigma**2)

@@ -61,7 +61,7 @@ import numpy as np
 
 from harness.fmu import FmuError, StartValue
 
-from .noise_level import noise_level
+from .noise_level import noise_level, snr_db
 from .scan import Cost, CostCache, Scan, ScannedRow, coarse_grid, fine_grid
 
 #: Runs the observer FMU on the first samples of the inputs with the given start values and
@@ -203,17 +203,6 @@ class StartupFit:
     coarse_mu_s: np.ndarray = field(default_factory=lambda: np.empty(0))
     coarse_mu_k: np.ndarray = field(default_factory=lambda: np.empty(0))
     coarse_cost: np.ndarray = field(default_factory=lambda: np.empty(0))
-
-
-def snr_db(x: np.ndarray, sample_rate: float = 100.0) -> float:
-    """Signal-to-noise ratio of a record channel sampled at ``sample_rate`` [Hz] [dB]: mean
-    square over the noise variance (white or band-limited, :func:`~estimators.noise_level.
-    noise_level`; inf when no noise is found)."""
-    sigma = noise_level(x, sample_rate).sigma
-    power = float(np.mean(np.square(x)))
-    if sigma <= 0.0:
-        return math.inf
-    return 10.0 * math.log10(power / sigma**2)
 
 
 def weight_of(snr: float, cfg: StartupConfig) -> float:

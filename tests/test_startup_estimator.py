@@ -17,11 +17,12 @@ from harness.noise import NoiseSpec
 from harness.units import RPM
 
 
-def _start(mu_s: float, mu_k: float, rate: float, rest: float, **params: object):
+def _start(mu_s: float, mu_k: float, rate: float, rest: float, snr: float = 30.0,
+           **params: object):
     rec = harness.simulate({"mu_s": mu_s, "mu_k": mu_k, "normalForceModel": "softString",
                             "bitDepth": 2000.0, **params}, 60.0, sample_rate=rate,
                            inputs=lambda t: {"omega_sp": 120 * RPM if t >= rest else 0.0})
-    return NoiseSpec(snr_db=30.0).apply(rec, 7)
+    return NoiseSpec(snr_db=snr).apply(rec, 7)
 
 
 def test_high_friction_is_fitted_within_the_plants_limit_of_mu_s():
@@ -46,3 +47,16 @@ def test_the_switch_on_instants_tried_never_precede_the_window():
     grid = onset_grid(0.0 - 0.5 * dt, 0.75 * dt, 0.1 * dt)
     assert grid.size >= 1 and grid.min() == 0.0 and grid.max() <= 0.25 * dt + 1e-12
     assert list(onset_grid(1.0, 0.02, 0.01)) == pytest.approx([0.98, 0.99, 1.0, 1.01, 1.02])
+
+
+def test_a_window_noisier_than_the_calibration_gives_no_number_and_says_so():
+    """At 10 dB (the intervals are calibrated at 20-30 dB; across wells at 10 dB the fit was
+    off by up to 41% in mu_s) both are withheld, naming the channel and its SNR; the SNR
+    estimate itself is close to the noise that was added."""
+    est = estimate(_start(0.4, 0.25, 10.0, 5.0, snr=10.0))
+    assert est.mu_s is None and est.mu_k is None and est.intervals == {}
+    why = est.reasons["mu_k"]
+    assert "noisier than the intervals are calibrated for" in why and "20-30 dB" in why, why
+    snr = est.diagnostics["snr_db"]
+    assert all(7.0 <= v <= 13.0 for v in snr.values()), snr
+    assert est.diagnostics["mu_k_unidentified"] is not None

@@ -32,7 +32,7 @@ from harness.record import Record
 from ..base import EstimationError, Findings, FrictionEstimate
 from ..calibration import IntervalCalibration, shipped
 from ..checks import Requirements, check_record, well_of
-from ..noise_level import noise_level
+from ..noise_level import noise_level, snr_db
 from .fit import WindowFit, safe_fit
 from .replay import LOW_RATE_HZ, WindowReplay, drive_of
 
@@ -53,6 +53,10 @@ CALIBRATION = "startup"
 #: (``mu_s@low_rate``, ``mu_k@low_rate``).
 LOW_RATE = LOW_RATE_HZ
 LOW_RATE_SUFFIX = "@low_rate"
+#: How far below the lowest SNR of the calibration (its provenance's ``snr_db``) a window's
+#: own SNR estimate may fall [dB]: the estimate scatters by up to 4 dB on 20 dB windows at 1 Hz
+#: (down to 15.9 dB), and at 10 dB the fit was off by up to 41% in mu_s across wells.
+SNR_MARGIN_DB = 7.0
 REQUIREMENTS = Requirements("the start-up estimator", ("tau_m", "omega_td"),
                             ("omega_c", "k_t", "J_TD"), min_duration=MIN_DURATION)
 
@@ -95,6 +99,29 @@ def _check_start(record: Record) -> None:
             f"the window does not start at rest: the top-drive speed averages "
             f"{float(np.mean(w[:n])):.3g} rad/s over its first {n} samples (the start-up "
             "estimator replays a start from rest)")
+
+
+def window_snr(record: Record) -> dict[str, float]:
+    """Each compared channel's SNR estimate [dB] (:func:`estimators.noise_level.snr_db`)."""
+    fs = float(record.sample_rate)
+    return {c: float(snr_db(np.asarray(record.channel(c), dtype=float), fs))
+            for c in ("tau_m", "omega_td")}
+
+
+def noise_reason(snr: dict[str, float], cal: IntervalCalibration) -> str:
+    """Why the window is noisier than the intervals are calibrated for, or ""."""
+    calibrated = cal.provenance.get("snr_db") or []
+    if not calibrated:
+        return ""
+    floor = float(min(calibrated)) - SNR_MARGIN_DB
+    worst = min(snr, key=snr.__getitem__)
+    if snr[worst] >= floor:
+        return ""
+    return (f"the window is noisier than the intervals are calibrated for: {worst} has an SNR "
+            f"of {snr[worst]:.1f} dB, and the calibration spans "
+            f"{min(calibrated):g}-{max(calibrated):g} dB (trusted down to {floor:g} dB); at "
+            "10 dB the fit was measured off by up to 41% in mu_s across wells "
+            "(docs/drilling-log.md)")
 
 
 def half_widths(fit: WindowFit) -> dict[str, float]:
@@ -180,8 +207,10 @@ def estimate(record: Record, config: StartupConfig | None = None) -> FrictionEst
         reason when no drive reproduces the window (the best values in the diagnostics).
         Diagnostics: ``drive``, ``head_cost``, ``t_on`` [s], ``evaluations``,
         ``torque_and_drag_guess`` (mu_k of the soft-string torque), ``rows`` (the scanned
-        rows), ``drives`` (why each other drive was not used), ``mu_s_unidentified``,
-        ``mu_k_unidentified``.
+        rows), ``drives`` (why each other drive was not used), ``snr_db`` (each channel's
+        SNR estimate), ``mu_s_unidentified``, ``mu_k_unidentified``. Both are None with the
+        reason in a window noisier than the calibration by more than :data:`SNR_MARGIN_DB`
+        (:func:`noise_reason`), mu_s alone where its set reaches the largest mu_s tried.
 
     Raises
     ------
@@ -196,6 +225,7 @@ def estimate(record: Record, config: StartupConfig | None = None) -> FrictionEst
                               f"needs at least {MIN_RATE:g} Hz")
     _check_start(record)
     t0 = time.perf_counter()
+    snr = window_snr(record)
     fit, why, tried = _fits(record, cfg)
     best = fit or (min(tried, key=lambda f: f.head_cost) if tried else None)
     found = Findings({"mu_s": best.mu_s if best else math.nan,
@@ -206,16 +236,19 @@ def estimate(record: Record, config: StartupConfig | None = None) -> FrictionEst
             f"{d}: {w}" for d, w in why.items() if w)
         found.withhold(("mu_s", "mu_k"), reason)
     else:
+        cal = cfg.calibration if cfg.calibration is not None else shipped(CALIBRATION)
         if fit.mu_s_edge:
             found.withhold("mu_s", fit.mu_s_edge)
-        cal = cfg.calibration if cfg.calibration is not None else shipped(CALIBRATION)
+        noisy = noise_reason(snr, cal)
+        if noisy:
+            found.withhold(("mu_s", "mu_k"), noisy)
         scales = interval_scales(fit)
         intervals = {k: cal.interval(calibrated_name(k, fs), v, scales[k]) for k, v in
                      (("mu_s", fit.mu_s), ("mu_k", fit.mu_k)) if k not in found.reasons}
     values = found.returned
     diag = {"drive": fit.drive if fit else None, "drives": {d: w for d, w in why.items() if w},
             "head_cost": best.head_cost if best else None,
-            "likelihood_bound": best.bound if best else None,
+            "likelihood_bound": best.bound if best else None, "snr_db": snr,
             "misfit": best.misfit if best else None, "t_on": best.t_on if best else None,
             "evaluations": sum(f.evaluations for f in tried),
             "torque_and_drag_guess": best.guess if best else None,
