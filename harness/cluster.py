@@ -57,6 +57,28 @@ def _workers_ignore_sigint() -> Iterator[None]:
         spawn.set_executable(before)
 
 
+def _start_quiet_resource_tracker() -> None:
+    """Start multiprocessing's resource tracker (if it is not running yet) without a stderr.
+
+    The tracker outlives this process by a moment and unlinks the named semaphores its
+    clients left, warning about each on its stderr. After Ctrl-C, workers are killed before
+    they unregister theirs, so it printed "leaked semaphore objects" lines after the one line
+    the command line promises (1 try in 10 in tests/test_interrupt.py). It still cleans up;
+    it just says nothing: it is started with fd 2 on the null device (it inherits fds 0-2),
+    this process's own fd 2 put back at once."""
+    from multiprocessing import resource_tracker
+
+    sys.stderr.flush()
+    saved, null = os.dup(2), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 2)
+        resource_tracker.ensure_running()
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(null)
+
+
 def local_cluster(workers: int | None = None) -> Any:
     """A dask LocalCluster for campaigns: ``workers`` single-threaded worker processes (default
     one per core), no dashboard, and the workers' statistical profiler off (it samples every
@@ -67,6 +89,7 @@ def local_cluster(workers: int | None = None) -> Any:
     from distributed import LocalCluster
 
     n = workers if workers is not None else (os.cpu_count() or 1)
+    _start_quiet_resource_tracker()
     with dask.config.set({"distributed.worker.profile.enabled": False}), _workers_ignore_sigint():
         # no dashboard; the scheduler's HTTP endpoints on a free port (not 8787, which another
         # cluster on the machine may hold)

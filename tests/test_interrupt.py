@@ -122,3 +122,21 @@ def test_ctrl_c_stops_a_campaign_every_time_and_a_rerun_resumes(tmp_path):
     assert f"{RUNS} runs: {RUNS} done, 0 failed, 0 pending" in final.stdout, final.stdout
     # the re-run ran only what the tries had not written
     assert f"{RUNS - done_before} ok, 0 failed, {done_before} already there" in final.stdout
+
+
+@pytest.mark.skipif(os.name != "posix", reason="named semaphores and fds are POSIX")
+def test_the_resource_tracker_cleans_up_after_killed_workers_without_a_word():
+    """A killed worker leaves its named semaphore registered: Python's own tracker then warns
+    after the command's last line; the cluster's tracker (started with its stderr on the null
+    device) says nothing, and still unlinks the semaphore."""
+    def run(mode: str) -> str:
+        before = set(os.listdir("/dev/shm")) if os.path.isdir("/dev/shm") else set()
+        res = subprocess.run([sys.executable, str(ROOT / "tests" / "tracker_worker.py"), mode],
+                             capture_output=True, text=True, timeout=120)
+        time.sleep(1.0)  # the tracker outlives the process by a moment
+        after = set(os.listdir("/dev/shm")) if os.path.isdir("/dev/shm") else set()
+        assert not {n for n in after - before if n.startswith("sem.mp")}, mode
+        return res.stderr
+
+    assert "leaked semaphore" in run("plain")  # what the Ctrl-C test saw in 1 try of 10
+    assert run("quiet").strip() == "parent done"
