@@ -54,8 +54,9 @@ CALIBRATION = "startup"
 LOW_RATE = LOW_RATE_HZ
 LOW_RATE_SUFFIX = "@low_rate"
 #: How far below the lowest SNR of the calibration (its provenance's ``snr_db``) a window's
-#: own SNR estimate may fall [dB]: the estimate scatters by up to 4 dB on 20 dB windows at 1 Hz
-#: (down to 15.9 dB), and at 10 dB the fit was off by up to 41% in mu_s across wells.
+#: own SNR estimate may fall [dB]: at 10 Hz the estimate came within 2.5 dB of the noise added
+#: (17.5-21.8 dB on 20 dB windows), and at 10 dB the fit was off by up to 41% in mu_s across
+#: wells.
 SNR_MARGIN_DB = 7.0
 REQUIREMENTS = Requirements("the start-up estimator", ("tau_m", "omega_td"),
                             ("omega_c", "k_t", "J_TD"), min_duration=MIN_DURATION)
@@ -108,10 +109,12 @@ def window_snr(record: Record) -> dict[str, float]:
             for c in ("tau_m", "omega_td")}
 
 
-def noise_reason(snr: dict[str, float], cal: IntervalCalibration) -> str:
-    """Why the window is noisier than the intervals are calibrated for, or ""."""
+def noise_reason(snr: dict[str, float], cal: IntervalCalibration, fs: float) -> str:
+    """Why the window is noisier than the intervals are calibrated for, or "". Not below
+    :data:`LOW_RATE` [Hz]: there the estimate takes a sampled stick-slip cycle for noise
+    (12.7-12.9 dB of tau_m on 30 dB windows at 1 Hz)."""
     calibrated = cal.provenance.get("snr_db") or []
-    if not calibrated:
+    if not calibrated or fs < LOW_RATE:
         return ""
     floor = float(min(calibrated)) - SNR_MARGIN_DB
     worst = min(snr, key=snr.__getitem__)
@@ -209,8 +212,8 @@ def estimate(record: Record, config: StartupConfig | None = None) -> FrictionEst
         ``torque_and_drag_guess`` (mu_k of the soft-string torque), ``rows`` (the scanned
         rows), ``drives`` (why each other drive was not used), ``snr_db`` (each channel's
         SNR estimate), ``mu_s_unidentified``, ``mu_k_unidentified``. Both are None with the
-        reason in a window noisier than the calibration by more than :data:`SNR_MARGIN_DB`
-        (:func:`noise_reason`), mu_s alone where its set reaches the largest mu_s tried.
+        reason in a window (at 4 Hz or more) noisier than the calibration by more than
+        :data:`SNR_MARGIN_DB` (:func:`noise_reason`), mu_s alone where its set reaches the largest mu_s tried.
 
     Raises
     ------
@@ -239,7 +242,7 @@ def estimate(record: Record, config: StartupConfig | None = None) -> FrictionEst
         cal = cfg.calibration if cfg.calibration is not None else shipped(CALIBRATION)
         if fit.mu_s_edge:
             found.withhold("mu_s", fit.mu_s_edge)
-        noisy = noise_reason(snr, cal)
+        noisy = noise_reason(snr, cal, fs)
         if noisy:
             found.withhold(("mu_s", "mu_k"), noisy)
         scales = interval_scales(fit)
