@@ -40,7 +40,7 @@ import math
 import time as _time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -51,6 +51,7 @@ from harness.record import Record
 from .base import EstimationError, Findings, FrictionEstimate
 from .calibration import IntervalCalibration, shipped
 from .checks import Requirements, check_parameters, check_record
+from .domain import TrainingDomain, plant_defaults
 from .noise_check import check_noise_model
 from .observer_startup import StartupConfig, StartupFit, startup_fit
 from .regime import torque_oscillation
@@ -242,11 +243,43 @@ def _parameter(runner: FmuRunner, start: Mapping[str, StartValue], name: str) ->
     return float(var.start)
 
 
+#: Not part of the well the stick-slip estimates are checked against (the calibration set
+#: fixes them too, but the observer knows omega_c, takes the measured torque whatever the top
+#: drive, and handles the control modes itself).
+NOT_CHECKED = frozenset({"omega_c", "k_t", "J_TD", "kp", "ki", "setpointTimeConstant",
+                         "controlMode"})
+
+
+def outside_calibration(get: Callable[[str], Any] | Mapping[str, Any],
+                        cal: IntervalCalibration) -> str:
+    """Why the record's well (string, survey, normal force, bit depth) is not the one the
+    observer's intervals are calibrated on (``cal.provenance["domain"]``), or "".
+
+    Across wells (the first 60 draws of the cross-well test set, docs/observer.md) its
+    stick-slip mu_s interval held the truth in 3 of 24 draws (median error 43% where mu_k/mu_s
+    is below 0.5, 13% above), its mu_k in 43 of 60; on Well B they cover 90%."""
+    stored = cal.provenance.get("domain")
+    if not stored:
+        return ""
+    domain = TrainingDomain.from_dict(stored)
+    domain.fixed = {k: v for k, v in domain.fixed.items() if k not in NOT_CHECKED}
+    diffs = domain.differences(get, "calibrated on")
+    if not diffs:
+        return ""
+    more = f" (and {len(diffs) - 3} more)" if len(diffs) > 3 else ""
+    return (f"the observer's stick-slip estimates are calibrated on one well "
+            f"({cal.provenance.get('well', 'its calibration set')}), and this record's is "
+            f"another: {'; '.join(diffs[:3])}{more}; across wells its mu_s interval held the "
+            "truth in 3 of 24 draws and its mu_k in 43 of 60 (docs/observer.md), so neither "
+            "is returned; the RDF's mu_k holds across wells")
+
+
 def _finish(history: dict[str, np.ndarray], start: Mapping[str, StartValue],
             cfg: ObserverConfig, runtime: float, mode: str, runner: FmuRunner,
             inputs: tuple[np.ndarray, np.ndarray, float],
             zero: TorqueZero | None = None,
-            control_mode: str | None = None) -> FrictionEstimate:
+            control_mode: str | None = None,
+            well: Callable[[str], Any] | Mapping[str, Any] | None = None) -> FrictionEstimate:
     """The estimate: the limit of the adaptation, with mu_s and mu_k refined by the start-up
     stage."""
     t0 = _time.perf_counter()
@@ -277,6 +310,13 @@ def _finish(history: dict[str, np.ndarray], start: Mapping[str, StartValue],
         # a start-up breakaway at full weight pins mu_s without the stick-slip (its value
         # does not depend on law (12)'s); otherwise steady rotation leaves no trace of mu_s
         found.withhold("mu_s", osc.reason())
+    elif well is not None and not breakaway:
+        # the adaptation laws' limit in stick-slip: off the calibration's well it missed (in
+        # steady rotation its mu_k held across wells; a breakaway at full weight is the
+        # start-up stage's replay, not the laws')
+        other = outside_calibration(well, cal)
+        if other:
+            found.withhold(("mu_s", "mu_k"), other)
     calibrated_s = cal.provenance.get("record_s")
     duration = float(history["time"][-1] - history["time"][0])
     if calibrated_s is not None and duration < CALIBRATED_SHARE * float(calibrated_s):
@@ -395,7 +435,7 @@ def estimate(record: Record, config: ObserverConfig | None = None) -> FrictionEs
     history = run_offline(record, start, runner)
     return _finish(history, start, cfg, _time.perf_counter() - t0, "offline", runner,
                    (record.tau_m, record.omega_td, float(record.sample_rate)),
-                   torque_zero(record), _control_mode(record.parameter))
+                   torque_zero(record), _control_mode(record.parameter), record.parameter)
 
 
 @dataclass
@@ -468,5 +508,6 @@ def estimate_online(
     seen = res.inputs["observer"]
     est = _finish(history, full, cfg, _time.perf_counter() - t0, "online", runner,
                   (seen["tau_m_meas"], seen["omega_td_meas"], 1.0 / step),
-                  control_mode=_control_mode(plant_start_values.__getitem__))
+                  control_mode=_control_mode(plant_start_values.__getitem__),
+                  well={**plant_defaults(), **dict(plant_start_values)})
     return OnlineRun(estimate=est, result=res)

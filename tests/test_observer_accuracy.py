@@ -128,3 +128,19 @@ def test_offline_and_cosimulated_agree_on_the_same_noisy_data(snr, stage_on):
     assert d_off["mu_k_unidentified"] != sv["mu_k_0"]
     w_off, w_on = off.diagnostics["startup"].weight, on.estimate.diagnostics["startup"].weight
     assert w_off == w_on and (w_off > 0.0) == stage_on, (w_off, w_on)
+
+
+def test_stick_slip_on_another_well_is_withheld_and_well_b_is_not():
+    """The intervals are calibrated on Well B; across wells its stick-slip mu_s held the truth
+    in 3 of 24 draws (docs/observer.md). Case 1 at 10 dB on Well B with a shorter BHA (150 m
+    instead of 230 m, still in stick-slip): both withheld, the reason naming the BHA; on Well B
+    itself both returned. The start-up stage has no weight at 10 dB, so only the laws speak."""
+    sv = paper_case("1").start_values
+    other = harness.add_noise(harness.simulate({**sv, "bha.length": 150.0}, 600.0), 10.0, 3)
+    est = estimate(other)
+    assert est.mu_s is None and est.mu_k is None and est.intervals == {}
+    why = est.reasons["mu_s"]
+    assert "calibrated on one well" in why and "bha.length = 150 m (calibrated on 230 m)" in why
+    assert est.diagnostics["mu_s_unidentified"] is not None
+    well_b = estimate(harness.add_noise(harness.simulate(sv, 600.0), 10.0, 3))
+    assert well_b.mu_s is not None and well_b.mu_k is not None, well_b.reasons

@@ -265,6 +265,7 @@ def fit_calibrations(out: str | os.PathLike, command: str | None = None,
     """Fit the observer's and the ML networks' calibrations from the calibration sets in
     ``out`` (all, or those named in ``sets``) and write them where the estimators read them."""
     from estimators.calibration import IntervalCalibration
+    from estimators.domain import TrainingDomain
 
     written = []
     chosen = [resolve(s) for s in SETS.values()
@@ -290,6 +291,8 @@ def fit_calibrations(out: str | os.PathLike, command: str | None = None,
                     "record_s": m.record_length, "command": command,
                     "well": ("the prior of wells (harness.well_prior)" if cset.wells
                              else "Well B, 60 rpm, omega_c 14 rpm")}
+            if not cset.wells:  # the one well it holds for (estimators.observer checks it)
+                prov["domain"] = TrainingDomain.from_campaign(cset.spec().to_dict()).to_dict()
             cal = IntervalCalibration.fit(name, sc, {p: m.calibrated.scale_text for p in sc},
                                           provenance=prov)
             path = m.calibration_path(m.setup(network=cset.model()))
