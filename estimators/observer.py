@@ -257,7 +257,8 @@ def outside_calibration(get: Callable[[str], Any] | Mapping[str, Any],
 
     Across wells (the first 60 draws of the cross-well test set, docs/observer.md) its
     stick-slip mu_s interval held the truth in 3 of 24 draws (median error 43% where mu_k/mu_s
-    is below 0.5, 13% above), its mu_k in 43 of 60; on Well B they cover 90%."""
+    is below 0.5, 13% above), its mu_k in 43 of 60; on Well B's test set 86% and 89%
+    (docs/design.md section 8)."""
     stored = cal.provenance.get("domain")
     if not stored:
         return ""
