@@ -74,23 +74,10 @@ static Library api_load(const char *path, Api3 *api)
 
 static int ok(fmi3Status st, const char *what) { return status_ok((int)st, what); }
 
-/* The driver's instance: the library's functions and the FMU instance. */
-
-typedef struct Inst {
-    Api3 api;
-    fmi3Instance c;
-    DoStepsFn *do_steps; /* NULL if the library does not export it (an FMU built elsewhere) */
-} Inst;
-
-#define X ((Inst *)inst)
-
-static Library load(void *inst, const char *path)
-{
-    Library lib = api_load(path, &X->api);
-    /* optional: lib_sym, not sym (which exits when a symbol is missing) */
-    if (lib) *(void **)&X->do_steps = lib_sym(lib, "drillstringDoSteps");
-    return lib;
-}
+#define FMI_VERSION 3
+#define DRIVER_API Api3
+#define DRIVER_INSTANCE fmi3Instance
+#include "driver_calls.h"
 
 static int instantiate(void *inst, const DriverArgs *d, int *n_error)
 {
@@ -98,8 +85,6 @@ static int instantiate(void *inst, const DriverArgs *d, int *n_error)
                               0, n_error, logger, NULL);
     return X->c != NULL;
 }
-
-static void free_instance(void *inst) { X->api.free_instance(X->c); }
 
 static int enter_init(void *inst)
 {
@@ -115,11 +100,6 @@ static int set_string(void *inst, unsigned vr, const char *value)
 static int set_real(void *inst, unsigned vr, double value)
 {
     return ok(X->api.set_float64(X->c, &vr, 1, &value, 1), "fmi3SetFloat64(input)");
-}
-
-static int exit_init(void *inst)
-{
-    return ok(X->api.exit_init(X->c), "fmi3ExitInitializationMode");
 }
 
 /* A whole step, with no event, early return or request to terminate. */
@@ -144,52 +124,7 @@ static int get_reals(void *inst, const unsigned *vr, size_t nv, double *y)
     return ok(X->api.get_float64(X->c, vr, nv, y, nv), "fmi3GetFloat64");
 }
 
-static int get_state(void *inst, void **state)
-{
-    return ok(X->api.get_state(X->c, state), "fmi3GetFMUState");
-}
-
-static int state_size(void *inst, void *state, size_t *size)
-{
-    return ok(X->api.state_size(X->c, state, size), "fmi3SerializedFMUStateSize");
-}
-
-static int serialize(void *inst, void *state, unsigned char *blob, size_t size)
-{
-    return ok(X->api.serialize(X->c, state, blob, size), "fmi3SerializeFMUState");
-}
-
-static int deserialize(void *inst, const unsigned char *blob, size_t size, void **state)
-{
-    return ok(X->api.deserialize(X->c, blob, size, state), "fmi3DeserializeFMUState");
-}
-
-static int set_state(void *inst, void *state)
-{
-    return ok(X->api.set_state(X->c, state), "fmi3SetFMUState");
-}
-
-static int free_state(void *inst, void **state)
-{
-    return ok(X->api.free_state(X->c, state), "fmi3FreeFMUState");
-}
-
-static int reset(void *inst) { return ok(X->api.reset(X->c), "fmi3Reset"); }
-
-static int terminate(void *inst) { return ok(X->api.terminate(X->c), "fmi3Terminate"); }
-
-static int steps_many(void *inst, double t, double h, long n, const unsigned *in_vr, size_t k,
-                      const double *u, const unsigned *vr, size_t nv, double *out)
-{
-    return driver_do_steps(X->do_steps, X->c, t, h, n, in_vr, k, u, vr, nv, out);
-}
-
 int main(int argc, char **argv)
 {
-    static const DriverOps ops = {
-        "fmi3InstantiateCoSimulation", load, instantiate, free_instance, enter_init,
-        set_string, set_real, exit_init, step, get_reals, get_state, state_size, serialize,
-        deserialize, set_state, free_state, reset, terminate, steps_many};
-    Inst inst;
-    return driver_main(argc, argv, "fmu_driver3", &ops, &inst);
+    return driver_run(argc, argv, "fmi3InstantiateCoSimulation", "fmu_driver3");
 }
