@@ -37,12 +37,12 @@ def _oscillation(time_s: np.ndarray, omega_bit: np.ndarray) -> tuple[float, floa
 
 
 def _ml_raw(record: Any) -> tuple[float, float]:
-    """The shipped network's mu_s, mu_k on a record without its domain check (what it would
-    have said had it not refused)."""
-    from estimators.ml.estimator import DEFAULT_MODEL, get_model
+    """The shipped Well B network's (NN2) mu_s, mu_k on a record without its domain check
+    (what it would have said had it not refused)."""
+    from estimators.ml.estimator import REFERENCE_WELL_MODEL, get_model
     from estimators.ml.features import record_features
 
-    net = get_model(DEFAULT_MODEL)
+    net = get_model(REFERENCE_WELL_MODEL)
     mu_s, mu_k = (float(v) for v in net.predict(record_features(record).as_array())[0])
     return mu_s, mu_k
 

@@ -353,8 +353,9 @@ METHODS: tuple[Method, ...] = (
         keep=("features", "outside_training_range", "mu_s_unidentified"),
         paper=True, assets=(("model", "network"),), network="model",
         min_duration="estimators.ml.estimator:min_duration",
-        domain="the well (string, survey, normal force, top drive) and depths its network was "
-               "trained on",
+        domain="the prior of wells its every-well network was trained on (harness/well_prior.py), "
+               "or on Well B its Well B network's well and depths (a network named with "
+               "--ml-model: the well it was trained on)",
         calibrated=calibrated_in("estimators.ml.estimator", "1 (a constant width)"),
         docs="docs/ml.md"),
     Method(

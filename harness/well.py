@@ -529,6 +529,37 @@ class Well:
                 f"{FMU_MAX_NODES}] (a shear modulus in Pa? steel's is about 8e10)")
         return nodes, dt
 
+    def lowest_mode(self) -> float:
+        """Lowest torsional natural frequency of the string with the top held and the bit free
+        [rad/s] (what DrillString.fmu reports as ``torsionalModeFrequency``).
+
+        The first root of the top twist for a unit twist at the free bit, carried up section
+        by section as standing waves (phi = w*L/c, G*J*k = Z*w):
+        theta_top = theta*cos(phi) - tau*sin(phi)/(Z*w), tau_top = Z*w*theta*sin(phi) +
+        tau*cos(phi). It lies near the quarter-wave frequency pi/(2*T) of the travel time T:
+        below it when the lower sections are heavier than the pipe (a BHA of collars), above
+        when lighter; searched, as the FMU does, on steps of 1e-3 of it up to four times it.
+        """
+
+        def top_twist(w: Any) -> Any:
+            theta, tau = np.ones_like(w), np.zeros_like(w)
+            for s in reversed(self.sections):
+                phi, zw = w * s.travel_time, s.Z * w
+                theta, tau = (theta * np.cos(phi) - tau * np.sin(phi) / zw,
+                              zw * theta * np.sin(phi) + tau * np.cos(phi))
+            return theta
+
+        quarter = 0.5 * math.pi / self.travel_time
+        grid = np.arange(1, 4001) * 1e-3 * quarter
+        values = top_twist(grid)
+        change = np.flatnonzero(np.sign(values[1:]) != np.sign(values[:-1]))
+        if change.size == 0:
+            return quarter
+        from scipy.optimize import brentq
+
+        return float(brentq(lambda w: float(top_twist(np.float64(w))), float(grid[change[0]]),
+                            float(grid[change[0] + 1]), xtol=1e-14, rtol=1e-14))
+
     def section_index(self, md: np.ndarray | float) -> np.ndarray:
         """Index of the section that holds each measured depth (section ends belong below)."""
         idx = np.searchsorted(self.edges, np.asarray(md, dtype=float), side="right") - 1

@@ -3,7 +3,7 @@
 A method is covered by being listed: each test here is parametrised over the list. The
 contract (estimators/base.py): a record the method cannot use raises EstimationError naming
 the real cause (a NaN with its time, a gap with where, time going back, a missing parameter
-by name, a record too short with the minimum, another well where the method knows one); on a
+by name, a record too short with the minimum, a well outside those it was trained on); on a
 usable record every returned parameter has a finite 90% interval holding its value, every
 parameter the method estimates but does not return has a reason, and nothing it does not
 estimate is returned. ``test_the_contract_catches_a_number_without_an_interval`` adds a
@@ -207,17 +207,15 @@ def test_the_minimum_duration_is_what_the_method_refuses_below(records, name):
 
 
 @pytest.mark.parametrize("name", [m.name for m in METHODS if m.domain])
-def test_another_well_is_refused(records, name):
-    """A method that knows one well (its descriptor's ``domain``) refuses a record of another:
-    here the same string with the bit 450 m deeper (still within the survey, which ends at
-    3000 m: a bit below it is refused first, as no string at all)."""
+def test_a_well_outside_the_domain_is_refused(records, name):
+    """A method trained on wells (its descriptor's ``domain``) refuses a record of a well
+    outside them: here the same string with a drill pipe of shear modulus 40 GPa (an
+    aluminium-like pipe: neither Well B's steel nor inside the prior of wells' 60-81 GPa)."""
     m = methods_module.method(name)
     rec = record_for(m, records)
-    deeper = replace(rec, parameters={**rec.parameters,
-                                      "bitDepth": float(rec.parameter("bitDepth")) + 450.0},
-                     start_values={**rec.start_values, "bitDepth":
-                                   float(rec.parameter("bitDepth")) + 450.0})
-    assert "trained on another well" in refusal(m, deeper)
+    softer = replace(rec, parameters={**rec.parameters, "pipe.G": 40e9},
+                     start_values={**rec.start_values, "pipe.G": 40e9})
+    assert "trained on" in refusal(m, softer)
 
 
 def test_every_method_is_described():

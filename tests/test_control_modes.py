@@ -189,7 +189,15 @@ def test_rdf_mu_k_does_not_care_which_controller_ran(records, mode):
 def test_ml_network_trained_under_pi_refuses_a_mitigated_record(records, mode):
     from estimators import EstimationError, get_estimator
 
+    from estimators.ml.estimator import REFERENCE_WELL_MODEL
+
     with pytest.raises(EstimationError, match=f"controlMode = {mode} \\(trained on pi\\)"):
+        get_estimator("ml")(records[mode], REFERENCE_WELL_MODEL)
+    # no network named: outside the Well B network's domain, so the every-well network's turn,
+    # whose prior holds only pi
+    with pytest.raises(EstimationError, match=f"every_well: controlMode = {mode} is outside "
+                                              "the prior the network was trained on "
+                                              "\\(pi only\\)"):
         get_estimator("ml")(records[mode])
 
 

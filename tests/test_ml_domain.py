@@ -1,6 +1,7 @@
 """ML on a new well: the shipped Well B network refuses records of another string or survey
-(inclination alone is not enough), the domain a dataset records is the one its spec implies,
-and `ml-study --well ... --ship` makes a network that `estimate --ml-model DIR` uses."""
+(inclination alone is not enough; without a network named, such a record goes to the
+every-well network instead), the domain a dataset records is the one its spec implies, and
+`ml-study --well ... --ship` makes a network that `estimate --ml-model DIR` uses."""
 
 from __future__ import annotations
 
@@ -15,7 +16,8 @@ import pytest
 import harness
 from estimators.base import EstimationError
 from estimators.ml.domain import TrainingDomain, model_domain
-from estimators.ml.estimator import CASE_DEPTH_MODEL, estimate, get_model
+from estimators.ml.estimator import (CASE_DEPTH_MODEL, EVERY_WELL_MODEL, REFERENCE_WELL_MODEL,
+                                     default_model_for, estimate, get_model)
 
 REPO = Path(__file__).resolve().parent.parent
 EXAMPLE = REPO / "examples" / "example_well.toml"
@@ -48,8 +50,11 @@ def test_a_well_b_record_is_estimated():
 def test_a_record_of_another_well_is_refused(change, needle):
     rec = harness.simulate(change, stop_time=120.0)
     with pytest.raises(EstimationError) as exc:
-        estimate(rec)
+        estimate(rec, REFERENCE_WELL_MODEL)
     assert "was trained on another well" in str(exc.value) and needle in str(exc.value), exc.value
+    # no network named: the every-well network takes the record (Well B's network would refuse)
+    assert default_model_for(rec) == EVERY_WELL_MODEL
+    assert default_model_for(harness.simulate({}, stop_time=1.0)) == REFERENCE_WELL_MODEL
 
 
 def test_the_domain_of_records_is_the_domain_of_their_campaign():
@@ -93,7 +98,14 @@ def test_ml_study_for_a_well_ships_a_network_that_estimate_uses(tmp_path):
     row = json.loads(r.stdout)
     assert row["method"] == "ml" and 0.0 < row["mu_k"] < 1.0 and 0.0 < row["mu_s"] < 2.0
     r = subprocess.run([sys.executable, "-m", "harness", "estimate", str(data), "--well",
-                        str(EXAMPLE), "--method", "ml"], capture_output=True, text=True,
-                       cwd=REPO, timeout=300)
+                        str(EXAMPLE), "--method", "ml", "--ml-model", str(REFERENCE_WELL_MODEL)],
+                       capture_output=True, text=True, cwd=REPO, timeout=300)
     assert r.returncode == 2 and "was trained on another well" in r.stderr
     assert r.stderr.count("\n") == 1
+    # no network named: the every-well network takes it (this noise-free record turns almost
+    # steadily, its top-drive speed swinging 0.5%: unlike its stick-slip training, refused)
+    r = subprocess.run([sys.executable, "-m", "harness", "estimate", str(data), "--well",
+                        str(EXAMPLE), "--method", "ml"], capture_output=True, text=True,
+                       cwd=REPO, timeout=300)
+    assert r.returncode == 2 and str(EVERY_WELL_MODEL) in r.stderr, r.stderr
+    assert "speed_swing" in r.stderr and "was trained on another well" not in r.stderr

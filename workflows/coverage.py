@@ -49,9 +49,12 @@ PRIOR: dict[str, tuple[float, float]] = {"mu_s": (0.25, 0.5), "f_rat": (0.5, 0.8
 
 
 def _default_model() -> str:
-    from estimators.ml.estimator import DEFAULT_MODEL
+    """The Well B network of this Well B prior (NN2, reference_well), not the estimator's
+    default (the every-well network, calibrated over the prior of wells:
+    workflows/ml_prior.py)."""
+    from estimators.ml.estimator import REFERENCE_WELL_MODEL
 
-    return str(DEFAULT_MODEL)
+    return str(REFERENCE_WELL_MODEL)
 
 
 def _case_depth_model() -> str:

@@ -1,9 +1,15 @@
 """``estimate(record) -> FrictionEstimate`` with a trained network (Algorithm 3 steps 4-6).
 
-The default model is the one shipped for the reference well (Well B):
-``estimators/ml/models/reference_well.{npz,json}``, trained on DS2 (bit depth 1700-2870 m,
-mu_s 0.2-0.83, mu_k/mu_s 0.2-0.65, 120 s records from rest at 100 Hz, 10 dB SNR); see
-docs/ml.md for how it was made and how to retrain for another well.
+Without a network named, the network is chosen per record (:func:`default_model_for`): on a
+record of Well B (inside its training domain, :mod:`.domain`) the Well B network
+``estimators/ml/models/reference_well.{npz,json}`` (NN2, trained on DS2: bit depth 1700-2870
+m, 120 s from rest at 100 Hz, 10 dB); on any other well the every-well network
+``every_well.{npz,json}``: dimensionless features (:mod:`.prior_features`: the torque over the
+well's Coulomb scale, the frequencies over its first torsional mode, the rig's groups), trained
+once over the prior of wells (:mod:`harness.well_prior`, same records), so it needs no
+retraining; a record outside the prior is refused, naming the quantity (:mod:`.prior_domain`),
+and it withholds mu_s where its own error scale for the record says the record does not
+identify it. ``case_depth_2500m`` is the Tables II/III network. See docs/ml.md.
 
 The record is checked first (:mod:`estimators.checks`: tau_m finite and uniformly sampled,
 long enough for the features, the string and survey metadata present by name). mu_s is
@@ -33,15 +39,27 @@ from ..checks import Requirements, check_record
 from ..noise_check import check_noise_model
 from ..regime import torque_oscillation
 from ..sensor import torque_zero
+from ..spectrum import T_START_S
 from .domain import model_domain
 from .features import FEATURE_DEFINITION, FEATURE_NAMES, RecordFeatures, record_features
-from .model_io import MODELS_DIR, SHIPPED_NAME, load_model, model_stem
+from .model_io import MODELS_DIR, PRIOR_FEATURES, SHIPPED_NAME, load_model, model_stem
 from .network import TrainedNetwork
+from .prior_domain import prior_differences
+from .prior_features import PriorFeatures, prior_features
+from .training import RELATIVE_SCALE
 
-#: The shipped model for the reference well (Well B, depth 1700-2870 m).
-DEFAULT_MODEL = MODELS_DIR / "reference_well"
+#: The every-well network, trained once over the prior of wells: the default.
+EVERY_WELL_MODEL = MODELS_DIR / "every_well"
+#: The shipped model for the reference well (Well B, depth 1700-2870 m; NN2).
+REFERENCE_WELL_MODEL = MODELS_DIR / "reference_well"
 #: The shipped model for Tables II/III (Well B at the case depth 2500 m).
 CASE_DEPTH_MODEL = MODELS_DIR / "case_depth_2500m"
+#: The network ``get_model()`` loads when none is named (older callers); ``estimate`` without
+#: a network chooses per record (:func:`default_model_for`).
+DEFAULT_MODEL = REFERENCE_WELL_MODEL
+#: The network's outputs: the estimates, then (the every-well network) their error scales.
+TARGETS = ("mu_s", "mu_k")
+SCALE_TARGETS = ("mu_s_scale", "mu_k_scale")
 #: How far beyond a feature's training range (a share of its width) a record may lie before
 #: the network refuses it as an extrapolation.
 EXTRAPOLATION_MARGIN = 0.1
@@ -51,6 +69,9 @@ CALIBRATION_SUFFIX = ".intervals.json"
 REQUIREMENTS = Requirements(
     "the ML estimator", ("tau_m",),
     min_duration=FEATURE_DEFINITION["t_start_s"] + 2.0 / FEATURE_DEFINITION["f_min_hz"])
+#: The every-well network's: omega_td too (its mean is the speed scale).
+PRIOR_REQUIREMENTS = Requirements(
+    "the ML estimator", ("tau_m", "omega_td"), min_duration=REQUIREMENTS.min_duration)
 
 
 def calibration_of(net: TrainedNetwork) -> IntervalCalibration:
@@ -88,8 +109,14 @@ def calibration_path(config: "MlConfig | None" = None) -> Path:
 
 
 def calibration_scale(diagnostics: Mapping[str, Any], name: str) -> float:
-    """The network's intervals have one width everywhere: scale 1."""
-    return 1.0
+    """The scale of a calibration score: the estimate for a relative calibration (the
+    every-well network's), else 1 (one width everywhere: the Well B networks)."""
+    return float(diagnostics.get("interval_scale", {}).get(name, 1.0))
+
+
+def _interval_scale(cal: IntervalCalibration, name: str, value: float) -> float:
+    p = cal.parameters.get(name)
+    return value if p is not None and p.scale == RELATIVE_SCALE else 1.0
 
 
 @lru_cache(maxsize=8)
@@ -115,10 +142,43 @@ def get_model(model: TrainedNetwork | str | os.PathLike | None = None) -> Traine
     return _cached(str(stem), js.stat().st_mtime)
 
 
-def checked_features(record: Any, net: TrainedNetwork,
-                     given: Sequence[float] = ()) -> tuple[RecordFeatures, np.ndarray, list[str]]:
+def default_model_for(record: Any) -> Path:
+    """The network :func:`estimate` uses when none is named: the Well B network
+    (:data:`REFERENCE_WELL_MODEL`) on a record of the well it was trained on (its training
+    domain, :mod:`.domain`), the every-well network (:data:`EVERY_WELL_MODEL`) on any other.
+    On Well B the Well B network is the more accurate (docs/ml.md, "The every-well network")."""
+    domain = model_domain(get_model(REFERENCE_WELL_MODEL).info)
+    try:
+        inside = domain is not None and not domain.differences(record.parameter)
+    except (KeyError, TypeError, ValueError):
+        inside = False  # metadata it cannot compare: the every-well network's checks name it
+    return REFERENCE_WELL_MODEL if inside else EVERY_WELL_MODEL
+
+
+def _every_well_features(record: Any, net: TrainedNetwork) -> PriorFeatures:
+    """The every-well network's features, the record's well checked against its prior."""
+    check_record(record, PRIOR_REQUIREMENTS)
+    check_noise_model(record, "the ML estimator")
+    feats = prior_features(record)
+    prior = net.info.get("prior")
+    if prior:
+        from harness.well import Well
+
+        diffs = prior_differences(record.parameter, Well.from_record(record),
+                                  feats.scales.omega_sp, prior)
+        if diffs:
+            raise EstimationError(
+                f"the record's well lies outside the prior of wells of the network "
+                f"{net.info.get('model_path', '(in memory)')}: {'; '.join(diffs)}; its "
+                "estimate there would be an extrapolation")
+    return feats
+
+
+def checked_features(record: Any, net: TrainedNetwork, given: Sequence[float] = ()
+                     ) -> tuple[RecordFeatures | PriorFeatures, np.ndarray, list[str]]:
     """The record's features for ``net``, checked: the record (:data:`REQUIREMENTS`), its
-    well against the network's training domain, and the features against their training range.
+    well against the network's training domain (the Well B networks) or its prior of wells
+    (the every-well network), and the features against their training range.
 
     Returns ``(features, row, outside)``: the row ``net.predict`` takes (the features, then
     ``given``) and the names of the features outside the training min..max (within
@@ -129,6 +189,12 @@ def checked_features(record: Any, net: TrainedNetwork,
     EstimationError
         As :func:`estimate` says.
     """
+    if net.features == PRIOR_FEATURES:
+        feats: RecordFeatures | PriorFeatures = _every_well_features(record, net)
+        # trained on stick-slip only: a steady record's features lie outside that range, but
+        # estimate() withholds both values on it with the reason, so it is no extrapolation
+        steady = torque_oscillation(record.time, record.tau_m, T_START_S).steady
+        return feats, *_in_range(feats.as_array(), given, net, refuse_far=not steady)
     check_record(record, REQUIREMENTS)
     # trained on white noise: noise its features' estimates cannot see is outside its domain
     check_noise_model(record, "the ML estimator")
@@ -142,8 +208,15 @@ def checked_features(record: Any, net: TrainedNetwork,
                 f"well: {'; '.join(diffs[:3])}{more}; train one for this well: python -m harness "
                 f"ml-study --well WELL.toml --out DIR --ship, then --ml-model DIR")
     feats = record_features(record)
-    x = np.concatenate([feats.as_array(), np.asarray(given, dtype=float)])
-    names = tuple(FEATURE_NAMES) + tuple(net.given)
+    return feats, *_in_range(feats.as_array(), given, net)
+
+
+def _in_range(features: np.ndarray, given: Sequence[float], net: TrainedNetwork,
+              refuse_far: bool = True) -> tuple[np.ndarray, list[str]]:
+    """The network's row and the names of its values outside the training min..max;
+    refused beyond :data:`EXTRAPOLATION_MARGIN` of the range (unless not ``refuse_far``)."""
+    x = np.concatenate([features, np.asarray(given, dtype=float)])
+    names = tuple(net.features.names) + tuple(net.given)
     rng = net.info.get("feature_range", {})
     outside: list[str] = []
     if rng:
@@ -157,13 +230,17 @@ def checked_features(record: Any, net: TrainedNetwork,
         far = [f"{n} = {v:.4g} (trained on {a:.4g} to {b:.4g})"
                for n, v, a, b, m in zip(names, x, lo, hi, margin)
                if not (a - m <= v <= b + m)]
-        if far:
+        if far and refuse_far:
             raise EstimationError(
                 f"the record's features lie outside the training range of the network "
                 f"{net.info.get('model_path', '(in memory)')} by more than "
                 f"{EXTRAPOLATION_MARGIN:.0%} of it: {'; '.join(far[:3])}; the network would "
-                "extrapolate (is this a record of the well and set-point it was trained on?)")
-    return feats, x, outside
+                "extrapolate " + ("(its training records all show stick-slip over the prior "
+                                  "of wells: is this one's motion like theirs?)"
+                                  if net.features == PRIOR_FEATURES else
+                                  "(is this a record of the well and set-point it was trained "
+                                  "on?)"))
+    return x, outside
 
 
 @dataclass(frozen=True)
@@ -174,7 +251,8 @@ class MlConfig:
     ----------
     model : TrainedNetwork or path, optional
         The network (a stem, either file, or a folder from ``ml-study --well ... --ship``:
-        :func:`~estimators.ml.model_io.model_stem`); default :data:`DEFAULT_MODEL`.
+        :func:`~estimators.ml.model_io.model_stem`); default: chosen per record by
+        :func:`default_model_for`.
     calibration : IntervalCalibration, optional
         The intervals' calibration; default :func:`calibration_of` the network.
     """
@@ -227,20 +305,20 @@ def estimate(record: Any, config: MlConfig | TrainedNetwork | str | os.PathLike 
     """
     t0 = time.perf_counter()
     cfg = config if isinstance(config, MlConfig) else MlConfig(config, calibration)
-    net = get_model(cfg.model)
-    if net.given or tuple(net.targets) != ("mu_s", "mu_k"):
+    net = get_model(cfg.model if cfg.model is not None else default_model_for(record))
+    if net.given or tuple(net.targets) not in (TARGETS, TARGETS + SCALE_TARGETS):
         raise EstimationError(
             f"the network {net.info.get('model_path', '(in memory)')} predicts "
             f"{', '.join(net.targets)} given {', '.join(net.given) or 'nothing'}: the ML "
             "estimator needs one that predicts mu_s and mu_k from the features alone (a network "
             "given mu_k is the hybrid estimator's, get_estimator('hybrid'))")
     feats, x, outside = checked_features(record, net)
-    domain = model_domain(net.info)
     cal = cfg.calibration if cfg.calibration is not None else calibration_of(net)
     try:
-        mu_s, mu_k = (float(v) for v in net.predict(x)[0])
+        out = dict(zip(net.targets, (float(v) for v in net.predict(x)[0])))
     except ValueError as exc:
         raise EstimationError(f"features cannot enter the network: {exc}") from exc
+    mu_s, mu_k = out["mu_s"], out["mu_k"]
     spec = net.info.get("dataset", {}).get("spec", {})
     osc = torque_oscillation(record.time, record.tau_m, FEATURE_DEFINITION["t_start_s"])
     found = Findings({"mu_s": mu_s, "mu_k": mu_k})
@@ -250,11 +328,17 @@ def estimate(record: Any, config: MlConfig | TrainedNetwork | str | os.PathLike 
             "the network reads the stick-slip spectrum of tau_m and was trained on stick-slip "
             "records; on steady rotation it extrapolates (measured +7% to +9% of mu_k on a "
             "steady record): the RDF's or the observer's mu_k does not need stick-slip"))
+    scales = {k: _interval_scale(cal, k, v) * out.get(f"{k}_scale", 1.0)
+              for k, v in (("mu_s", mu_s), ("mu_k", mu_k))}
+    for k, limit in net.info.get("identified_scale", {}).items():
+        _withhold_unidentified(found, k, out[f"{k}_scale"], float(limit))
     estimates, reasons = found.returned, found.reasons
+    scales = {k: s for k, s in scales.items() if estimates[k] is not None}
     return FrictionEstimate(
         method="ml", mu_s=estimates["mu_s"], mu_k=estimates["mu_k"], omega_c=None,
         runtime=time.perf_counter() - t0,
-        intervals={k: cal.interval(k, v) for k, v in estimates.items() if v is not None},
+        intervals={k: cal.interval(k, v, scales[k]) for k, v in estimates.items()
+                   if v is not None},
         reasons=reasons,
         diagnostics={
             "features": feats.as_dict(),
@@ -265,7 +349,29 @@ def estimate(record: Any, config: MlConfig | TrainedNetwork | str | os.PathLike 
             "torque_oscillation": osc,
             "torque_zero": torque_zero(record),
             **found.unidentified(),
-            "domain": "not recorded in the model: not checked" if domain is None
-            else f"inside the training domain ({domain.source})",
+            "interval_scale": scales,
+            "domain": _domain_text(net),
         },
     )
+
+
+def _withhold_unidentified(found: Findings, name: str, scale: float, limit: float) -> None:
+    """Withhold ``name`` when the every-well network's own error scale for the record (its
+    expected |log(true/estimate)|) exceeds ``limit`` (the network's ``identified_scale``,
+    chosen on its calibration set): the record does not identify it well."""
+    if found.returned.get(name) is None or scale <= limit:
+        return
+    found.withhold(name, (
+        f"the every-well network expects an error of {scale:.0%} on {name} for this record "
+        f"(its error scale), more than the {limit:.0%} within which it returns {name}: the "
+        "record's stick-slip does not identify it well"))
+
+
+def _domain_text(net: TrainedNetwork) -> str:
+    """How the record's well was checked (the diagnostics' ``domain``)."""
+    if net.features == PRIOR_FEATURES:
+        return ("inside the prior of wells it was trained on" if net.info.get("prior")
+                else "no prior recorded in the model: not checked")
+    domain = model_domain(net.info)
+    return ("not recorded in the model: not checked" if domain is None
+            else f"inside the training domain ({domain.source})")

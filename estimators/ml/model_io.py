@@ -31,8 +31,16 @@ from harness.record import to_json
 
 from .features import FEATURE_DEFINITION, FEATURE_NAMES
 from .network import (
-    DTYPE, LOG_FEATURES, TARGET_NAMES, Architecture, Scaler, TrainConfig, TrainedNetwork, build_mlp,
+    DTYPE, LOG_FEATURES, SPECTRAL_FEATURES, TARGET_NAMES, Architecture, FeatureSet, Scaler,
+    TrainConfig, TrainedNetwork, build_mlp,
 )
+from .prior_features import PRIOR_FEATURE_DEFINITION, PRIOR_FEATURE_NAMES, PRIOR_LOG_FEATURES
+
+#: The every-well network's features (:mod:`estimators.ml.prior_features`).
+PRIOR_FEATURES = FeatureSet(PRIOR_FEATURE_NAMES, PRIOR_LOG_FEATURES)
+#: The feature sets this code computes, and the definition saved with each.
+FEATURE_SETS = {FEATURE_NAMES: (SPECTRAL_FEATURES, FEATURE_DEFINITION),
+                PRIOR_FEATURE_NAMES: (PRIOR_FEATURES, PRIOR_FEATURE_DEFINITION)}
 
 MODEL_FORMAT = "ml-model/1"
 MODELS_DIR = Path(__file__).resolve().parent / "models"
@@ -67,18 +75,19 @@ def save_model(model: TrainedNetwork, path: str | os.PathLike) -> tuple[Path, Pa
     arrays.update(x_mean=model.x_scaler.mean, x_std=model.x_scaler.std,
                   y_mean=model.y_scaler.mean, y_std=model.y_scaler.std)
     buf = io.BytesIO()
-    np.savez(buf, **arrays)
+    np.savez_compressed(buf, **arrays)  # a merged network's block-diagonal zeros
     data = buf.getvalue()
     npz = stem.with_suffix(".npz")
     npz.write_bytes(data)
     doc = {
         "format": MODEL_FORMAT,
-        "feature_names": list(FEATURE_NAMES),
+        "feature_names": list(model.features.names),
         "inputs": list(model.inputs),
-        "log_features": list(LOG_FEATURES),
-        "feature_definition": FEATURE_DEFINITION,
+        "log_features": list(model.features.log),
+        "feature_definition": FEATURE_SETS[model.features.names][1],
         "given": list(model.given),
         "targets": list(model.targets),
+        "log_targets": model.log_targets,
         "architecture": model.architecture.to_dict(),
         "activation": "sigmoid (hidden layers), linear output",
         "train_config": model.config.to_dict(),
@@ -104,10 +113,13 @@ def load_model(path: str | os.PathLike) -> TrainedNetwork:
     if doc.get("format") != MODEL_FORMAT:
         raise ValueError(f"{js}: not an {MODEL_FORMAT} file")
     inputs = tuple(doc.get("inputs", ()))
-    if (doc["log_features"] != list(LOG_FEATURES) or not inputs
-            or any(n not in FEATURE_NAMES for n in inputs)):
+    known = FEATURE_SETS.get(tuple(doc.get("feature_names", FEATURE_NAMES)))
+    features = known[0] if known else None
+    if (features is None or doc["log_features"] != list(features.log) or not inputs
+            or any(n not in features.names for n in inputs)):
         raise ValueError(f"{js}: trained on inputs {list(inputs)} (log of {doc['log_features']}); "
-                         f"this code computes {list(FEATURE_NAMES)} (log of {list(LOG_FEATURES)})")
+                         f"this code computes {list(FEATURE_NAMES)} (log of {list(LOG_FEATURES)}) "
+                         f"or {list(PRIOR_FEATURE_NAMES)} (log of {list(PRIOR_LOG_FEATURES)})")
     data = npz.read_bytes()
     if hashlib.sha256(data).hexdigest() != doc["weights_sha256"]:
         raise ValueError(f"{npz}: checksum differs from {js.name}'s weights_sha256")
@@ -133,6 +145,7 @@ def load_model(path: str | os.PathLike) -> TrainedNetwork:
         y_scaler=Scaler(arrays["y_mean"], arrays["y_std"]), net=net,
         inputs=inputs, given=given, targets=targets, train_loss=float(doc["train_loss"]),
         train_time=float(doc.get("train_time_s", 0.0)), info=doc.get("info", {}),
+        features=features, log_targets=bool(doc.get("log_targets", False)),
     )
     model.info = {**model.info, "model_path": str(stem)}
     return model

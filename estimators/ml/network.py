@@ -110,21 +110,43 @@ class Scaler:
         return z * self.std + self.mean
 
 
+@dataclass(frozen=True)
+class FeatureSet:
+    """The columns of a feature row and which of them enter the network as their logarithm.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Every feature of a row, in order (what the feature code computes).
+    log : tuple of str
+        Those taken as log(value) (they must be > 0).
+    """
+
+    names: tuple[str, ...] = FEATURE_NAMES
+    log: tuple[str, ...] = LOG_FEATURES
+
+
+#: The Well B networks' features (:mod:`estimators.ml.features`).
+SPECTRAL_FEATURES = FeatureSet()
+
+
 def input_transform(x: np.ndarray, inputs: Sequence[str] = DEFAULT_INPUTS,
-                    given: Sequence[str] = ()) -> np.ndarray:
-    """Feature rows (all :data:`FEATURE_NAMES`, then one column per ``given`` name) -> network
-    inputs before standardisation: the ``inputs`` columns, with the log of
-    :data:`LOG_FEATURES`, then the given columns as they are."""
-    width = len(FEATURE_NAMES) + len(given)
+                    given: Sequence[str] = (),
+                    features: FeatureSet = SPECTRAL_FEATURES) -> np.ndarray:
+    """Feature rows (all ``features.names``, then one column per ``given`` name) -> network
+    inputs before standardisation: the ``inputs`` columns, with the log of ``features.log``,
+    then the given columns as they are."""
+    names = features.names
+    width = len(names) + len(given)
     x = np.asarray(x, dtype=float)
     if x.size % width:
-        raise ValueError(f"rows of {width} values expected ({len(FEATURE_NAMES)} features"
+        raise ValueError(f"rows of {width} values expected ({len(names)} features"
                          f"{' and ' + ', '.join(given) if given else ''}), got shape {x.shape}")
     x = x.reshape(-1, width)
-    cols = [FEATURE_NAMES.index(n) for n in inputs] + list(range(len(FEATURE_NAMES), width))
+    cols = [names.index(n) for n in inputs] + list(range(len(names), width))
     x = x[:, cols].copy()
     for j, name in enumerate(inputs):
-        if name in LOG_FEATURES:
+        if name in features.log:
             if np.any(x[:, j] <= 0):
                 raise ValueError(f"feature {name} must be > 0 for its logarithm")
             x[:, j] = np.log(x[:, j])
@@ -162,6 +184,11 @@ class TrainedNetwork:
         What it predicts, in order (default (mu_s, mu_k)).
     train_loss : float
         Final training loss (mean squared standardised error).
+    features : FeatureSet
+        The columns of a feature row (default the Well B networks' spectral features).
+    log_targets : bool
+        The network learns log(target) (errors relative to the value); ``predict`` returns
+        the target.
     train_time : float
         Wall time of the fit [s].
     info : dict
@@ -179,36 +206,44 @@ class TrainedNetwork:
     train_loss: float = float("nan")
     train_time: float = 0.0
     info: dict[str, Any] = field(default_factory=dict)
+    features: FeatureSet = SPECTRAL_FEATURES
+    log_targets: bool = False
 
     def predict(self, x: np.ndarray) -> np.ndarray:
-        """The targets per row of ``x`` (all FEATURE_NAMES, then the ``given`` values; shape
-        (n, 7 + len(given)) or one row) -> shape (n, len(targets))."""
-        z = self.x_scaler.transform(input_transform(x, self.inputs, self.given))
+        """The targets per row of ``x`` (all ``features.names``, then the ``given`` values;
+        shape (n, n_features + len(given)) or one row) -> shape (n, len(targets))."""
+        z = self.x_scaler.transform(input_transform(x, self.inputs, self.given, self.features))
         with torch.no_grad():
-            out = self.net(torch.as_tensor(z, dtype=DTYPE)).numpy()
-        return self.y_scaler.inverse(out)
+            out = self.y_scaler.inverse(self.net(torch.as_tensor(z, dtype=DTYPE)).numpy())
+        return np.exp(out) if self.log_targets else out
 
 
 def fit(x: np.ndarray, y: np.ndarray, architecture: Architecture,
         config: TrainConfig = TrainConfig(),
         inputs: Sequence[str] = DEFAULT_INPUTS, given: Sequence[str] = (),
-        targets: Sequence[str] = TARGET_NAMES) -> TrainedNetwork:
-    """Train a network on rows ``x`` (n, 7 + len(given): all FEATURE_NAMES, then the given
-    values) and targets ``y`` (n, len(targets)), using the ``inputs`` features (see the module
-    docstring)."""
+        targets: Sequence[str] = TARGET_NAMES, features: FeatureSet = SPECTRAL_FEATURES,
+        log_targets: bool = False, x_scaler: Scaler | None = None) -> TrainedNetwork:
+    """Train a network on rows ``x`` (n, n_features + len(given): all ``features.names``, then
+    the given values) and targets ``y`` (n, len(targets)), using the ``inputs`` features (see
+    the module docstring); with ``log_targets`` it learns log(y) (targets > 0). ``x_scaler``
+    standardises the inputs instead of one fitted to these rows (networks fitted on parts of a
+    table share it, so that :func:`merge` can join them)."""
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float).reshape(-1, len(targets))
     if x.shape[0] != y.shape[0] or x.shape[0] < 2:
         raise ValueError(f"need matching rows of x {x.shape} and y {y.shape} (at least 2)")
     t0 = time.perf_counter()
     inputs = tuple(inputs)
-    unknown = [n for n in inputs if n not in FEATURE_NAMES]
+    unknown = [n for n in inputs if n not in features.names]
     if unknown or not inputs:
-        raise ValueError(f"inputs {unknown or inputs} are not features {FEATURE_NAMES}")
-    xin = input_transform(x, inputs, given)
-    xs, ys = Scaler.fit(xin), Scaler.fit(y)
+        raise ValueError(f"inputs {unknown or inputs} are not features {features.names}")
+    if log_targets and np.any(y <= 0):
+        raise ValueError("log targets must be > 0")
+    xin = input_transform(x, inputs, given, features)
+    yin = np.log(y) if log_targets else y
+    xs, ys = x_scaler if x_scaler is not None else Scaler.fit(xin), Scaler.fit(yin)
     xt = torch.as_tensor(xs.transform(xin), dtype=DTYPE)
-    yt = torch.as_tensor(ys.transform(y), dtype=DTYPE)
+    yt = torch.as_tensor(ys.transform(yin), dtype=DTYPE)
     threads = torch.get_num_threads()
     torch.set_num_threads(config.threads)
     try:
@@ -230,7 +265,8 @@ def fit(x: np.ndarray, y: np.ndarray, architecture: Architecture,
         torch.set_num_threads(threads)
     net.eval()
     return TrainedNetwork(architecture, config, xs, ys, net, inputs, tuple(given),
-                          tuple(targets), final, time.perf_counter() - t0)
+                          tuple(targets), final, time.perf_counter() - t0, features=features,
+                          log_targets=log_targets)
 
 
 @dataclass(frozen=True)
@@ -289,3 +325,63 @@ def metrics(y_true: np.ndarray, y_pred: np.ndarray,
     rmse = np.sqrt(np.mean(err**2, axis=0))
     return Metrics(n, tuple(map(float, r2)), tuple(map(float, mae)), tuple(map(float, rmse)),
                    tuple(targets))
+
+
+def merge(members: Sequence[TrainedNetwork], targets: Sequence[str]) -> TrainedNetwork:
+    """One network whose outputs are the mean of its members' outputs per target: a member
+    predicts one or more of ``targets``; the members' layers are stacked side by side
+    (block-diagonal) and each member's output scaling is folded into the last layer, so the
+    result is a plain MLP of the summed widths that predicts exactly the mean of the members
+    that predict each target (the geometric mean with log targets).
+
+    Every member must share the inputs, the input scaler, the feature set, the target
+    transform and the depth of the hidden layers.
+    """
+    first = members[0]
+    for m in members[1:]:
+        if (m.inputs != first.inputs or m.given != first.given or m.features != first.features
+                or m.log_targets != first.log_targets
+                or len(m.architecture.hidden) != len(first.architecture.hidden)
+                or not np.array_equal(m.x_scaler.mean, first.x_scaler.mean)
+                or not np.array_equal(m.x_scaler.std, first.x_scaler.std)):
+            raise ValueError("merge: the members differ in inputs, scaling or depth")
+    targets = tuple(targets)
+    linears = [[lin for lin in m.net if isinstance(lin, torch.nn.Linear)] for m in members]
+    hidden = tuple(sum(m.architecture.hidden[k] for m in members)
+                   for k in range(len(first.architecture.hidden)))
+    net = build_mlp(len(first.inputs) + len(first.given), len(targets), hidden)
+    out_lin = [lin for lin in net if isinstance(lin, torch.nn.Linear)]
+    count = np.zeros(len(targets))
+    for m in members:
+        for t in m.targets:
+            count[targets.index(t)] += 1
+    if np.any(count == 0):
+        raise ValueError(f"merge: no member predicts "
+                         f"{[t for t, c in zip(targets, count) if not c]}")
+    with torch.no_grad():
+        out_lin[0].weight.copy_(torch.cat([ls[0].weight for ls in linears], dim=0))
+        out_lin[0].bias.copy_(torch.cat([ls[0].bias for ls in linears]))
+        for k in range(1, len(hidden)):
+            out_lin[k].weight.copy_(torch.block_diag(*[ls[k].weight for ls in linears]))
+            out_lin[k].bias.copy_(torch.cat([ls[k].bias for ls in linears]))
+        w_out = torch.zeros_like(out_lin[-1].weight)
+        b_out = torch.zeros_like(out_lin[-1].bias)
+        col = 0
+        for m, ls in zip(members, linears):
+            width = m.architecture.hidden[-1]
+            for r, t in enumerate(m.targets):
+                j = targets.index(t)
+                mean, std = float(m.y_scaler.mean[r]), float(m.y_scaler.std[r])
+                w_out[j, col:col + width] += std * ls[-1].weight[r] / count[j]
+                b_out[j] += (std * ls[-1].bias[r] + mean) / count[j]
+            col += width
+        out_lin[-1].weight.copy_(w_out)
+        out_lin[-1].bias.copy_(b_out)
+    net.eval()
+    arch = Architecture(hidden, first.architecture.weight_decay)
+    return TrainedNetwork(arch, first.config, first.x_scaler,
+                          Scaler(np.zeros(len(targets)), np.ones(len(targets))), net,
+                          first.inputs, first.given, targets,
+                          float(np.mean([m.train_loss for m in members])),
+                          float(sum(m.train_time for m in members)),
+                          features=first.features, log_targets=first.log_targets)

@@ -25,6 +25,8 @@ from ..calibration import IntervalCalibration
 from .network import (DEFAULT_INPUTS, TARGET_NAMES, Architecture, TrainConfig, TrainedNetwork, fit,
                       metrics)
 
+#: The scale of a relative interval calibration: scores (true - estimate)/estimate.
+RELATIVE_SCALE = "estimate"
 #: The candidates of the shipped models' cross-validation.
 DEFAULT_CANDIDATES: tuple[Architecture, ...] = tuple(
     Architecture(h, wd)

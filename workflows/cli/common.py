@@ -71,9 +71,10 @@ def read_record(path: Path) -> Record:
         raise CliError(str(exc)) from None
 
 
-def network_arg(path: Path | None, methods: Sequence[str], default: Path) -> Path | None:
+def network_arg(path: Path | None, methods: Sequence[str], default: Path | None) -> Path | None:
     """The network of ``--ml-model`` for the methods that take one (their descriptor's
-    ``network``; ``default`` when it is not given), None when no such method runs; refused
+    ``network``; ``default`` when it is not given: None lets the estimator choose per
+    record), None when no such method runs; refused
     when given for methods that take none, or when no trained network is there."""
     takers = [m for m in methods if method(m).network is not None]
     named = ", ".join(m.name for m in METHODS if m.network is not None)

@@ -106,6 +106,12 @@ def _say_fit(fit: Any, png: str) -> None:
           f"mu_k {fit.friction['mu_k']:.4f}): {fit.sentence}; wrote {png}")
 
 
+def _network_used(network: Path | None, est: Any) -> Path | None:
+    """The network named by --ml-model, else the one the estimator chose for the record."""
+    chosen = est.diagnostics.get("model") if network is None else None
+    return Path(chosen) if isinstance(chosen, str) and chosen != "in-memory" else network
+
+
 def _record(args: argparse.Namespace, network: Path | None) -> int:
     """A saved record (.npz)."""
     for flag, value in (("--column", args.column), ("--unit", args.unit),
@@ -115,6 +121,7 @@ def _record(args: argparse.Namespace, network: Path | None) -> int:
     rec = _corrected(read_record(args.record), args)
     m = method(args.method)
     est = m.run(rec, m.setup(network=network))
+    network = _network_used(network, est)
     fit = _fit(rec, est, None, args, args.record.name)
     if args.json:
         from ..field import estimate_document
@@ -153,6 +160,7 @@ def _rig_data(args: argparse.Namespace, network: Path | None) -> int:
     except EstimationError as exc:
         raise EstimationError(f"{args.record}: {exc}") from None
     est = fe.estimate
+    network = _network_used(network, est)
     fit = _fit(rig.segments[fe.replay_segment], est, wf.mu_s, args,
                f"{wf.name}, {args.record.name}")
     if args.json:
@@ -175,9 +183,7 @@ def _rig_data(args: argparse.Namespace, network: Path | None) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from estimators.ml.estimator import DEFAULT_MODEL
-
-    network = network_arg(args.ml_model, [args.method], DEFAULT_MODEL)
+    network = network_arg(args.ml_model, [args.method], None)
     if args.well or args.record.suffix.lower() != ".npz":
         return _rig_data(args, network)
     return _record(args, network)
