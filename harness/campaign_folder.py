@@ -243,6 +243,21 @@ def _is_stale(owner: dict[str, Any] | None, path: Path) -> bool:
     return False
 
 
+def _create_lock(written: Path, path: Path, owner: dict[str, Any]) -> None:
+    """Create ``path`` holding ``owner``, or raise FileExistsError: a hard link of the written
+    file where the file system has them, else an exclusive create and a write."""
+    try:
+        os.link(written, path)
+        return
+    except FileExistsError:
+        raise
+    except OSError:  # no hard links here (some network and FAT file systems)
+        pass
+    fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+    with os.fdopen(fd, "w") as f:
+        json.dump(owner, f)
+
+
 @contextmanager
 def folder_lock(root: str | os.PathLike) -> Iterator[Path]:
     """Hold ``root/.lock`` for the ``with`` block; refuse a folder another live process holds.
@@ -258,24 +273,32 @@ def folder_lock(root: str | os.PathLike) -> Iterator[Path]:
     me = {"pid": os.getpid(), "host": socket.gethostname(),
           "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
           "command": " ".join(sys.argv)}
-    for _ in range(3):
-        try:
-            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-        except FileExistsError:
-            owner = _lock_owner(path)
-            if _is_stale(owner, path):
-                path.unlink(missing_ok=True)
-                continue
-            who = (f"pid {owner.get('pid')} on {owner.get('host')}, since {owner.get('started')}"
-                   f": {owner.get('command')}") if owner else "a process starting up"
-            raise FolderLocked(
-                f"{root} is in use by another campaign ({who}); wait for it to finish or use "
-                f"another --out folder (if that process is gone, delete {path})") from None
-        with os.fdopen(fd, "w") as f:
-            json.dump(me, f)
-        break
-    else:  # pragma: no cover - three stale locks in a row
-        raise FolderLocked(f"{root}: could not take {path}")
+    # the lock appears with its owner already written (a hard link of a written file): a
+    # Ctrl-C between creating and writing it would otherwise leave an empty lock that keeps
+    # the folder shut for 30 s
+    tmp = root / f"{LOCK_NAME}.{me['pid']}"
+    tmp.write_text(json.dumps(me))
+    try:
+        for _ in range(3):
+            try:
+                _create_lock(tmp, path, me)
+            except FileExistsError:
+                owner = _lock_owner(path)
+                if _is_stale(owner, path):
+                    path.unlink(missing_ok=True)
+                    continue
+                who = (f"pid {owner.get('pid')} on {owner.get('host')}, since "
+                       f"{owner.get('started')}: {owner.get('command')}") if owner else \
+                    "a process starting up"
+                raise FolderLocked(
+                    f"{root} is in use by another campaign ({who}); wait for it to finish or "
+                    f"use another --out folder (if that process is gone, delete {path})"
+                ) from None
+            break
+        else:  # pragma: no cover - three stale locks in a row
+            raise FolderLocked(f"{root}: could not take {path}")
+    finally:
+        tmp.unlink(missing_ok=True)
     try:
         yield path
     finally:

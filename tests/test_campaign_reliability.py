@@ -170,3 +170,24 @@ def test_a_stale_lock_is_taken_over_and_a_live_one_is_not(tmp_path):
     with pytest.raises(FolderLocked, match="pid 1 on elsewhere"):
         with folder_lock(tmp_path):
             pass
+
+
+def test_a_ctrl_c_while_the_lock_is_taken_never_leaves_it_empty(tmp_path, monkeypatch):
+    """The lock appears with its owner written (a Ctrl-C between creating an empty lock and
+    writing it kept the folder shut for 30 s: the 'process starting up' refusal). Interrupted
+    right after it appears, it names this process, which a later campaign finds gone."""
+    seen = []
+    real_link = os.link
+
+    def link_then_interrupt(src, dst):
+        real_link(src, dst)
+        seen.append(json.loads(Path(dst).read_text())["pid"])
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(os, "link", link_then_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        with folder_lock(tmp_path):
+            pass
+    assert seen == [os.getpid()]
+    assert json.loads((tmp_path / ".lock").read_text())["pid"] == os.getpid()
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".lock"]  # no written copy left

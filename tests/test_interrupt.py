@@ -71,6 +71,9 @@ def _interrupt(spec: Path, out: Path,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
     _wait(moment, out, proc)
     sent = time.monotonic()
+    if proc.poll() is not None:  # ended before the SIGINT: say how, the try fails
+        stdout, stderr = proc.communicate()
+        return proc.returncode, 0.0, stdout, "ended before the SIGINT: " + stderr, 0
     os.killpg(proc.pid, signal.SIGINT)
     try:
         stdout, stderr = proc.communicate(timeout=20)
