@@ -48,13 +48,12 @@ PRIOR: dict[str, tuple[float, float]] = {"mu_s": (0.25, 0.5), "f_rat": (0.5, 0.8
                                          "bitDepth": (1800.0, 2900.0)}
 
 
-def _default_model() -> str:
-    """The Well B network of this Well B prior (NN2, reference_well), not the estimator's
-    default (the every-well network, calibrated over the prior of wells:
-    workflows/ml_prior.py)."""
-    from estimators.ml.estimator import REFERENCE_WELL_MODEL
+def _default_model(wells: bool) -> str:
+    """The network of a set: on the Well B prior the Well B network (NN2, reference_well), on
+    the prior of wells the every-well network (what ``estimate`` chooses for such records)."""
+    from estimators.ml.estimator import EVERY_WELL_MODEL, REFERENCE_WELL_MODEL
 
-    return str(REFERENCE_WELL_MODEL)
+    return str(EVERY_WELL_MODEL if wells else REFERENCE_WELL_MODEL)
 
 
 def _case_depth_model() -> str:
@@ -84,7 +83,8 @@ class CoverageSet:
     depth : float or None
         A fixed bit depth [m] instead of the prior's range.
     ml_model : str or None
-        The ML network (None: the shipped Well B network).
+        The ML network (None: the shipped Well B network, or the every-well network for a set
+        drawn from the prior of wells).
     """
 
     name: str
@@ -99,7 +99,7 @@ class CoverageSet:
     wells: bool = False
 
     def model(self) -> str:
-        return self.ml_model if self.ml_model is not None else _default_model()
+        return self.ml_model if self.ml_model is not None else _default_model(self.wells)
 
     def spec(self) -> CampaignSpec:
         if self.wells:
