@@ -155,3 +155,35 @@ def test_the_cross_well_sets_draw_a_well_each_and_never_join_well_b_s_calibratio
     with pytest.raises(ValueError, match="observer's calibration would be fitted from two "
                                          "sets, calibration and wells-calibration"):
         fit_calibrations(tmp_path, sets=["calibration", "wells-calibration"])
+
+
+def test_the_accuracy_cells_count_errors_withheld_and_refused_values_by_class():
+    """coverage_cells / class_cells on hand-made run documents: the median and 90th
+    percentile of |estimate - true| / true over the returned values, the share withheld
+    among those estimated, and one cell per class."""
+    from estimators.base import EstimateDocument
+    from workflows.coverage import accuracy_table, class_cells, coverage_cells
+
+    def doc(mu_k, true, cls, ok=True):
+        est = EstimateDocument(ok=ok, mu_k=mu_k,
+                               intervals={} if mu_k is None else {"mu_k": (mu_k - 0.01,
+                                                                           mu_k + 0.01)},
+                               reasons={} if mu_k is not None or not ok else
+                               {"mu_k": "withheld: steady"},
+                               error=None if ok else "refused")
+        return {"true": {"mu_k": true}, "classes": {"trajectory": cls},
+                "estimates": {"rdf": est.to_dict()}}
+
+    docs = [doc(0.11, 0.10, "vertical"), doc(0.19, 0.20, "vertical"),
+            doc(0.33, 0.30, "horizontal"), doc(None, 0.2, "horizontal"),
+            doc(None, 0.2, "horizontal", ok=False)]
+    cell = next(c for c in coverage_cells(docs, "s") if c.parameter == "mu_k")
+    rel = np.array([0.1, 0.05, 0.1])  # |0.11-0.1|/0.1, |0.19-0.2|/0.2, |0.33-0.3|/0.3
+    assert (cell.returned, cell.refused, cell.not_identified) == (3, 1, 1)
+    assert cell.median_rel_error == pytest.approx(np.median(rel))
+    assert cell.p90_rel_error == pytest.approx(np.percentile(rel, 90))
+    assert cell.not_identified_share == pytest.approx(1 / 4)
+    by = {c.set: c for c in class_cells(docs, "s") if c.parameter == "mu_k"}
+    assert by["s (trajectory vertical, 2 draws)"].median_rel_error == pytest.approx(0.075)
+    assert by["s (trajectory horizontal, 3 draws)"].returned == 1
+    assert "| s | rdf | mu_k | 3 | 10.0% | 10.0% | 25.0% |" in accuracy_table([cell])

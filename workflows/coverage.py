@@ -322,10 +322,19 @@ class CoverageCell:
     median_width: float | None
     rmse: float | None
     reasons: dict[str, int] = field(default_factory=dict)
+    #: Median and 90th percentile of |estimate - true| / true over the returned values [-].
+    median_rel_error: float | None = None
+    p90_rel_error: float | None = None
 
     @property
     def coverage(self) -> float | None:
         return self.covered / self.returned if self.returned else None
+
+    @property
+    def not_identified_share(self) -> float | None:
+        """The share of the records estimated (not refused) whose value was withheld."""
+        estimated = self.records - self.refused
+        return self.not_identified / estimated if estimated else None
 
 
 def _cell(set_name: str, name: str, p: str,
@@ -340,12 +349,15 @@ def _cell(set_name: str, name: str, p: str,
             why[key] = why.get(key, 0) + 1
     width = np.array([e.intervals[p][1] - e.intervals[p][0] for _, e in ret])
     err = np.array([e.value(p) - d["true"][p] for d, e in ret])
+    rel = np.abs(err) / np.array([d["true"][p] for d, _ in ret]) if err.size else err
     cov = sum(1 for d, e in ret if e.intervals[p][0] <= d["true"][p] <= e.intervals[p][1])
     return CoverageCell(
         set_name, name, p, len(ests), len(ests) - len(ok), len(ret), sum(why.values()),
         cov, float(width.mean()) if width.size else None,
         float(np.median(width)) if width.size else None,
-        float(np.sqrt(np.mean(err**2))) if err.size else None, why)
+        float(np.sqrt(np.mean(err**2))) if err.size else None, why,
+        float(np.median(rel)) if rel.size else None,
+        float(np.percentile(rel, 90)) if rel.size else None)
 
 
 def coverage_cells(docs: Sequence[dict[str, Any]], set_name: str) -> list[CoverageCell]:
@@ -381,6 +393,19 @@ def coverage_table(cells: Sequence[CoverageCell]) -> str:
         L.append(f"| {c.set} | {c.method} | {c.parameter} | {c.records} | {c.refused} | "
                  f"{c.returned} | {c.not_identified} | {cov} | {f(c.mean_width)} | "
                  f"{f(c.median_width)} | {f(c.rmse)} |")
+    return "\n".join(L)
+
+
+def accuracy_table(cells: Sequence[CoverageCell]) -> str:
+    """Accuracy of the returned values (Markdown): median and 90th percentile of the relative
+    error, the share withheld as not identified, the coverage."""
+    pct = (lambda x: "-" if x is None else f"{100 * x:.1f}%")  # noqa: E731
+    L = ["| set | estimator | parameter | returned | median abs. error | 90th pct | "
+         "not identified | coverage |", "|---|---|---|---|---|---|---|---|"]
+    for c in cells:
+        L.append(f"| {c.set} | {c.method} | {c.parameter} | {c.returned} | "
+                 f"{pct(c.median_rel_error)} | {pct(c.p90_rel_error)} | "
+                 f"{pct(c.not_identified_share)} | {pct(c.coverage)} |")
     return "\n".join(L)
 
 
