@@ -67,29 +67,32 @@ def main() -> int:
     coarse = {f: estimate(rec, variants[f"twins {f:g}"]) for f in TWIN_FRACTIONS}
     print(f"case 1, {STOP:g} s at 100 Hz, 10 dB (seed 1); observer mu_s {est.mu_s:.4f}, "
           f"mu_k {est.mu_k:.4f}; best of {args.repeat}, interleaved")
-    print("ratios (same run):")
-    for path in ("best", "baseline"):
-        print(f"  observer / plant 600 s, {path:8s} step loop  "
-              f"{t[path]['observer'] / t[path]['plant']:.2f}   (target <= 1.5)")
-    for f in TWIN_FRACTIONS:
-        print(f"  observer / plant 600 s, twinCellFraction {f:g}  "
-              f"{t['best'][f'twins {f:g}'] / t['best']['plant']:.2f}   (best loop; mu_s "
-              f"{coarse[f].mu_s:.4f}, mu_k {coarse[f].mu_k:.4f})")
-    print(f"  observer, baseline / best step loop        "
-          f"{t['baseline']['observer'] / t['best']['observer']:.2f}")
-    print(f"  plant, baseline / best step loop           "
-          f"{t['baseline']['plant'] / t['best']['plant']:.2f}")
-    print("absolute times [s]:")
-    for path in ("best", "baseline"):
-        print(f"  {path:8s} plant 600 s {t[path]['plant']:.3f}, observer "
-              f"{t[path]['observer']:.3f}   (target <= 1.0)")
-    for f in TWIN_FRACTIONS:
-        print(f"  best     observer, twinCellFraction {f:g}: {t['best'][f'twins {f:g}']:.3f}")
-    print(f"  best     observer's own string alone (l_s = 0, no twins): "
-          f"{t['best']['no twins']:.3f}")
+    best, base = t["best"], t["baseline"]
+    _rows("ratios (same run):", [
+        *[(f"observer / plant 600 s, {path:8s} step loop", t[path]["observer"] / t[path]["plant"],
+           "(target <= 1.5)") for path in ("best", "baseline")],
+        *[(f"observer / plant 600 s, twinCellFraction {f:g}", best[f"twins {f:g}"] / best["plant"],
+           f"(best loop; mu_s {coarse[f].mu_s:.4f}, mu_k {coarse[f].mu_k:.4f})")
+          for f in TWIN_FRACTIONS],
+        ("observer, baseline / best step loop", base["observer"] / best["observer"], ""),
+        ("plant, baseline / best step loop", base["plant"] / best["plant"], "")], "{:.2f}")
+    _rows("absolute times [s]:", [
+        *[(f"{path:8s} plant 600 s {t[path]['plant']:.3f}, observer", t[path]["observer"],
+           "(target <= 1.0)") for path in ("best", "baseline")],
+        *[(f"best     observer, twinCellFraction {f:g}:", best[f"twins {f:g}"], "")
+          for f in TWIN_FRACTIONS],
+        ("best     observer's own string alone (l_s = 0, no twins):", best["no twins"], "")],
+        "{:.3f}")
     print(f"load average (1, 5, 15 min): before {' '.join(f'{x:.2f}' for x in load0)}, after "
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
     return 0
+
+
+def _rows(title: str, rows: list[tuple[str, float, str]], fmt: str) -> None:
+    """A titled block of ``label value note`` lines."""
+    print(title)
+    for label, value, note in rows:
+        print(f"  {label:46s} {fmt.format(value)}   {note}".rstrip())
 
 
 if __name__ == "__main__":
