@@ -6,6 +6,7 @@ and is reached through the installed project's entry point (tests/test_layers.py
 nothing in the library imports the application).
 """
 
+import signal
 import sys
 from importlib.metadata import entry_points
 
@@ -20,9 +21,23 @@ def main() -> int:
         print(f"error: the project is not installed (no console script {SCRIPT!r}): run "
               "./build.sh, or pip install -e . in this checkout", file=sys.stderr)
         return 2
+    # Ctrl-C before the command line runs: nothing was done. Remembered as well as raised: a
+    # library that imports an optional module under a bare ``except:`` swallows the
+    # KeyboardInterrupt (a campaign then ran to its end, exit 0, after a Ctrl-C at 1 s)
+    interrupted: list[bool] = []
+
+    def on_sigint(signum: int, frame: object) -> None:
+        interrupted.append(True)
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, on_sigint)
     try:
         console = found[0].load()  # imports the command line (a second or two)
-    except KeyboardInterrupt:  # Ctrl-C before the command line runs: nothing was done
+    except KeyboardInterrupt:
+        interrupted.append(True)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if interrupted:
         print("error: interrupted", file=sys.stderr)
         return 130
     console()
