@@ -43,7 +43,7 @@ from ..spectrum import T_START_S
 from .domain import model_domain
 from .features import FEATURE_DEFINITION, FEATURE_NAMES, RecordFeatures, record_features
 from .model_io import MODELS_DIR, PRIOR_FEATURES, SHIPPED_NAME, load_model, model_stem
-from .network import TrainedNetwork
+from .network import TARGET_NAMES, TrainedNetwork
 from .prior_domain import prior_differences
 from .prior_features import PriorFeatures, prior_features
 from .training import RELATIVE_SCALE
@@ -58,7 +58,7 @@ CASE_DEPTH_MODEL = MODELS_DIR / "case_depth_2500m"
 #: a network chooses per record (:func:`default_model_for`).
 DEFAULT_MODEL = REFERENCE_WELL_MODEL
 #: The network's outputs: the estimates, then (the every-well network) their error scales.
-TARGETS = ("mu_s", "mu_k")
+TARGETS = TARGET_NAMES
 SCALE_TARGETS = ("mu_s_scale", "mu_k_scale")
 #: How far beyond a feature's training range (a share of its width) a record may lie before
 #: the network refuses it as an extrapolation.
